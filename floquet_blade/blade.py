@@ -1,0 +1,453 @@
+"""Model data of a rotor blade case: frozen dataclasses, validated on construction.
+
+A :class:`Case` is what a TOML case file describes (see ``docs/case-file.md``): the rotor
+(:class:`Rotor`), the blade's spanwise properties (:class:`BladeProperties`), the
+aerodynamics (:class:`Aero`), the flight condition (:class:`Flight`) and the discretisation
+(:class:`ModelSettings`). All values are SI. Every dataclass validates itself and raises
+:class:`~floquet_blade.errors.CaseError` naming the dotted key.
+
+``case.with_(x_theta=0.05, mu=0.3)`` returns a modified (and re-validated) copy; a flat
+name is routed to the table that owns it, a dotted name (``"blade.x_theta"``) is explicit.
+
+Names (explained once, used everywhere):
+
+``mu``       advance ratio, forward speed / (Omega R).
+``kappa``    distance from the elastic axis (EA) to the reversed-flow centre of pressure
+             (3/4 chord), in chords: ``x_ea = 0.75 - kappa``. ``kappa = 0.5`` puts the EA
+             at the quarter chord; ``kappa < 0.5`` puts the forward-flow aerodynamic centre
+             ahead of the EA.
+``x_ea``     EA position, fraction of chord from the leading edge.
+``x_theta``  distance of the section centre of mass ahead of the EA, metres.
+``psi``      azimuth, ``Omega t``; ``psi = 0`` over the tail.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from .errors import CaseError
+
+__all__ = [
+    "Rotor",
+    "BladeProperties",
+    "Aero",
+    "Flight",
+    "ModelSettings",
+    "Case",
+    "PROPERTY_NAMES",
+]
+
+Scalar = float
+Profile = float | tuple[float, ...]
+
+#: Spanwise blade properties that may be a scalar (uniform) or a table over ``r``.
+PROPERTY_NAMES = ("mass", "EI", "GJ", "I_theta", "x_theta", "chord")
+
+
+def _finite(key: str, value: Any, *, positive=False, nonnegative=False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise CaseError(key, value, "a real number is required") from None
+    if not math.isfinite(v):
+        raise CaseError(key, value, "a finite number is required")
+    if positive and not v > 0:
+        raise CaseError(key, value, "must be > 0")
+    if nonnegative and not v >= 0:
+        raise CaseError(key, value, "must be >= 0")
+    return v
+
+
+def _profile(key: str, value: Any, n: int | None, *, positive=False, nonnegative=False) -> Profile:
+    if np.ndim(value) == 0:
+        return _finite(key, value, positive=positive, nonnegative=nonnegative)
+    arr = np.asarray(value, dtype=object).ravel()
+    if n is None:
+        raise CaseError(key, value, "an array needs the stations 'blade.r' (or give a scalar)")
+    if arr.size != n:
+        raise CaseError(key, f"<{arr.size} values>", f"must have one value per station ({n})")
+    return tuple(
+        _finite(f"{key}[{i}]", v, positive=positive, nonnegative=nonnegative) for i, v in enumerate(arr)
+    )
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """Rotor-level data.
+
+    Parameters
+    ----------
+    radius : float
+        Rotor radius ``R`` (m), tip of the blade.
+    hinge_offset : float
+        Flap hinge (or cantilever root) radius ``e`` (m), ``0 <= e < R``.
+    omega : float
+        Rotor speed ``Omega`` (rad/s), > 0.
+    root : {"hinged", "cantilever"}
+        Flapwise root condition at ``r = e``.
+    flap_spring : float
+        Flap hinge spring ``k_beta`` (N m/rad), hinged root only.
+    flap_damper : float
+        Flap hinge viscous damper (N m s/rad), hinged root only.
+    pitch_spring : float or None
+        Torsional root spring ``k_theta`` (N m/rad); ``None`` clamps the torsion at the root.
+    tip_mass : float
+        Concentrated mass at the tip (kg), adds to the centrifugal tension.
+    blades : int
+        Number of blades (informational: the model is one isolated blade).
+    """
+
+    radius: float
+    hinge_offset: float
+    omega: float
+    root: Literal["hinged", "cantilever"] = "hinged"
+    flap_spring: float = 0.0
+    flap_damper: float = 0.0
+    pitch_spring: float | None = None
+    tip_mass: float = 0.0
+    blades: int = 1
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("radius", _finite("rotor.radius", self.radius, positive=True))
+        set_("hinge_offset", _finite("rotor.hinge_offset", self.hinge_offset, nonnegative=True))
+        if self.hinge_offset >= self.radius:
+            raise CaseError("rotor.hinge_offset", self.hinge_offset,
+                            f"must be < rotor.radius = {self.radius}")
+        set_("omega", _finite("rotor.omega", self.omega, positive=True))
+        if self.root not in ("hinged", "cantilever"):
+            raise CaseError("rotor.root", self.root, "one of 'hinged', 'cantilever'")
+        set_("flap_spring", _finite("rotor.flap_spring", self.flap_spring, nonnegative=True))
+        set_("flap_damper", _finite("rotor.flap_damper", self.flap_damper, nonnegative=True))
+        if self.pitch_spring is not None:
+            set_("pitch_spring", _finite("rotor.pitch_spring", self.pitch_spring, positive=True))
+        set_("tip_mass", _finite("rotor.tip_mass", self.tip_mass, nonnegative=True))
+        if not isinstance(self.blades, (int, np.integer)) or self.blades < 1:
+            raise CaseError("rotor.blades", self.blades, "a positive integer")
+
+
+@dataclass(frozen=True)
+class BladeProperties:
+    """Spanwise section properties, each a scalar (uniform) or a table over ``r``.
+
+    Parameters
+    ----------
+    mass : float or tuple
+        Mass per unit span ``m`` (kg/m).
+    EI : float or tuple
+        Flapwise bending stiffness (N m^2).
+    GJ : float or tuple
+        Torsional stiffness (N m^2).
+    I_theta : float or tuple
+        Sectional polar mass moment of inertia about the elastic axis per unit span (kg m).
+    chord : float or tuple
+        Chord ``c`` (m).
+    x_theta : float or tuple
+        Centre of mass ahead of the elastic axis (m); default 0.
+    r : tuple or None
+        Stations (m from the rotation axis), strictly increasing and covering
+        ``[rotor.hinge_offset, rotor.radius]``; required when any property is a table.
+    root_cutout : float
+        Radius (m) inboard of which there is no aerodynamic lift; default 0.
+    """
+
+    mass: Profile
+    EI: Profile
+    GJ: Profile
+    I_theta: Profile
+    chord: Profile
+    x_theta: Profile = 0.0
+    r: tuple[float, ...] | None = None
+    root_cutout: float = 0.0
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        n = None
+        if self.r is not None:
+            if np.ndim(self.r) != 1 or len(self.r) < 2:
+                raise CaseError("blade.r", self.r, "a list of at least two stations (m)")
+            r = tuple(_finite(f"blade.r[{i}]", v, nonnegative=True) for i, v in enumerate(self.r))
+            if any(b <= a for a, b in zip(r, r[1:])):
+                raise CaseError("blade.r", list(r), "stations must be strictly increasing")
+            set_("r", r)
+            n = len(r)
+        for name in PROPERTY_NAMES:
+            positive = name != "x_theta"
+            set_(name, _profile(f"blade.{name}", getattr(self, name), n, positive=positive))
+        set_("root_cutout", _finite("blade.root_cutout", self.root_cutout, nonnegative=True))
+
+    @property
+    def uniform(self) -> bool:
+        """True when every property is a scalar."""
+        return all(np.ndim(getattr(self, k)) == 0 for k in PROPERTY_NAMES)
+
+    def at(self, name: str, r) -> np.ndarray:
+        """Property ``name`` at radii ``r`` (linear interpolation between stations).
+
+        Examples
+        --------
+        >>> p = BladeProperties(mass=(10.0, 8.0), EI=1e5, GJ=1e4, I_theta=0.1, chord=0.4,
+        ...                     r=(0.0, 2.0))
+        >>> float(p.at("mass", 1.0))
+        9.0
+        """
+        if name not in PROPERTY_NAMES:
+            raise CaseError("property", name, f"one of {PROPERTY_NAMES}")
+        v = getattr(self, name)
+        r = np.asarray(r, dtype=float)
+        if np.ndim(v) == 0:
+            return np.full_like(r, v)
+        return np.interp(r, self.r, v)
+
+
+@dataclass(frozen=True)
+class Aero:
+    """Quasi-steady aerodynamic data (MODEL.md section 4).
+
+    Give exactly one of ``kappa`` and ``x_ea``.
+
+    Parameters
+    ----------
+    rho : float
+        Air density (kg/m^3), > 0.
+    lift_slope : float
+        Section lift-curve slope ``a`` (1/rad), > 0.
+    kappa : float or None
+        EA to reversed-flow centre of pressure (3/4 chord), in chords: ``x_ea = 0.75 - kappa``.
+    x_ea : float or None
+        EA position, fraction of chord from the leading edge, in ``[0, 1]``.
+    reversed_flow : bool
+        Model the reversed-flow region (``|U_T|`` and the mirrored section); default True.
+    noncirculatory : bool
+        Include the non-circulatory (apparent mass) terms; default True.
+    tip_loss : float
+        Tip-loss factor ``B`` in ``(0, 1]``: lift acts on ``r <= B R``; default 1.
+    x_ac : float
+        Forward-flow aerodynamic centre (fraction of chord), default 0.25.
+    x_cp_rev : float
+        Reversed-flow centre of pressure (fraction of chord), default 0.75.
+    """
+
+    rho: float
+    lift_slope: float
+    kappa: float | None = None
+    x_ea: float | None = None
+    reversed_flow: bool = True
+    noncirculatory: bool = True
+    tip_loss: float = 1.0
+    x_ac: float = 0.25
+    x_cp_rev: float = 0.75
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("rho", _finite("aero.rho", self.rho, positive=True))
+        set_("lift_slope", _finite("aero.lift_slope", self.lift_slope, positive=True))
+        set_("x_ac", _finite("aero.x_ac", self.x_ac))
+        set_("x_cp_rev", _finite("aero.x_cp_rev", self.x_cp_rev))
+        if (self.kappa is None) == (self.x_ea is None):
+            raise CaseError("aero.kappa", self.kappa,
+                            f"give exactly one of aero.kappa and aero.x_ea (x_ea = {self.x_ea!r})")
+        if self.kappa is not None:
+            set_("kappa", _finite("aero.kappa", self.kappa))
+            x = self.x_cp_rev - self.kappa
+            if not 0.0 <= x <= 1.0:
+                raise CaseError("aero.kappa", self.kappa,
+                                f"puts the elastic axis at x_ea = {self.x_cp_rev} - kappa = {x:g} "
+                                f"chords, outside the chord [0, 1]; allowed kappa in "
+                                f"[{self.x_cp_rev - 1:g}, {self.x_cp_rev:g}]")
+        else:
+            set_("x_ea", _finite("aero.x_ea", self.x_ea))
+            if not 0.0 <= self.x_ea <= 1.0:
+                raise CaseError("aero.x_ea", self.x_ea, "must lie on the chord, in [0, 1]")
+        for k in ("reversed_flow", "noncirculatory"):
+            if not isinstance(getattr(self, k), (bool, np.bool_)):
+                raise CaseError(f"aero.{k}", getattr(self, k), "true or false")
+        set_("tip_loss", _finite("aero.tip_loss", self.tip_loss))
+        if not 0.0 < self.tip_loss <= 1.0:
+            raise CaseError("aero.tip_loss", self.tip_loss, "must be in (0, 1]")
+
+    @property
+    def ea(self) -> float:
+        """Elastic-axis position ``x_ea`` (fraction of chord from the LE), from either key."""
+        return self.x_ea if self.x_ea is not None else self.x_cp_rev - self.kappa
+
+    @property
+    def kappa_value(self) -> float:
+        """``kappa = x_cp_rev - x_ea`` (chords), from either key."""
+        return self.kappa if self.kappa is not None else self.x_cp_rev - self.x_ea
+
+
+@dataclass(frozen=True)
+class Flight:
+    """Flight condition. ``mu``: advance ratio, >= 0."""
+
+    mu: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "mu", _finite("flight.mu", self.mu))
+        if self.mu < 0:
+            raise CaseError("flight.mu", self.mu, "the advance ratio must be >= 0")
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """Discretisation and formulation.
+
+    Parameters
+    ----------
+    formulation : {"houbolt-brooks", "second-order"}
+        ``houbolt-brooks`` drops the terms of second order in ``x_theta`` (``eps = 0``),
+        ``second-order`` keeps them (``eps = 1``), MODEL.md section 2.
+    elements : int
+        Number of finite elements, >= 1.
+    bending_modes, torsion_modes : int
+        Generalized coordinates of each kind, >= 0, not both 0.
+    basis : {"uncoupled", "coupled"}
+        Modes used as generalized coordinates (MODEL.md section 3).
+    damping_ratio : float
+        Modal viscous damping ratio ``zeta`` of every structural mode, >= 0.
+    gauss_points : int
+        Gauss points per element for the structural and aerodynamic integrals.
+    """
+
+    formulation: Literal["houbolt-brooks", "second-order"] = "houbolt-brooks"
+    elements: int = 20
+    bending_modes: int = 2
+    torsion_modes: int = 1
+    basis: Literal["uncoupled", "coupled"] = "uncoupled"
+    damping_ratio: float = 0.0
+    gauss_points: int = 4
+
+    def __post_init__(self):
+        if self.formulation not in ("houbolt-brooks", "second-order"):
+            raise CaseError("model.formulation", self.formulation,
+                            "one of 'houbolt-brooks', 'second-order'")
+        if self.basis not in ("uncoupled", "coupled"):
+            raise CaseError("model.basis", self.basis, "one of 'uncoupled', 'coupled'")
+        for k, lo in (("elements", 1), ("bending_modes", 0), ("torsion_modes", 0), ("gauss_points", 1)):
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+                raise CaseError(f"model.{k}", v, f"an integer >= {lo}")
+        if self.bending_modes == 0 and self.torsion_modes == 0:
+            raise CaseError("model.bending_modes", 0,
+                            "bending_modes and torsion_modes cannot both be 0")
+        object.__setattr__(self, "damping_ratio",
+                           _finite("model.damping_ratio", self.damping_ratio, nonnegative=True))
+
+
+_TABLES = {"rotor": Rotor, "blade": BladeProperties, "aero": Aero, "flight": Flight,
+           "model": ModelSettings}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A complete case: what a TOML case file holds (``docs/case-file.md``).
+
+    Examples
+    --------
+    >>> case = Case(
+    ...     name="uniform",
+    ...     rotor=Rotor(radius=8.0, hinge_offset=0.3, omega=23.0),
+    ...     blade=BladeProperties(mass=9.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.4),
+    ...     aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5),
+    ... )
+    >>> case.with_(mu=0.3, x_theta=0.02).flight.mu
+    0.3
+    >>> case.with_(**{"blade.x_theta": 0.02}).blade.x_theta
+    0.02
+    """
+
+    name: str
+    rotor: Rotor
+    blade: BladeProperties
+    aero: Aero
+    flight: Flight = field(default_factory=Flight)
+    model: ModelSettings = field(default_factory=ModelSettings)
+    calibrated: bool = False
+    notes: str = ""
+    source: str | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise CaseError("name", self.name, "a non-empty string")
+        for k, cls in _TABLES.items():
+            if not isinstance(getattr(self, k), cls):
+                raise CaseError(k, getattr(self, k), f"a {cls.__name__}")
+        b, ro = self.blade, self.rotor
+        if b.r is not None:
+            tol = 1e-9 * ro.radius
+            if b.r[0] > ro.hinge_offset + tol or b.r[-1] < ro.radius - tol:
+                raise CaseError("blade.r", [b.r[0], b.r[-1]],
+                                f"stations must cover the blade from rotor.hinge_offset = "
+                                f"{ro.hinge_offset} to rotor.radius = {ro.radius}")
+        if b.root_cutout >= ro.radius:
+            raise CaseError("blade.root_cutout", b.root_cutout,
+                            f"must be < rotor.radius = {ro.radius}")
+
+    # -- derived quantities ------------------------------------------------------------
+    @property
+    def x_ea(self) -> float:
+        """Elastic axis (fraction of chord from the LE)."""
+        return self.aero.ea
+
+    @property
+    def kappa(self) -> float:
+        """``kappa = x_cp_rev - x_ea`` in chords."""
+        return self.aero.kappa_value
+
+    @property
+    def mu(self) -> float:
+        return self.flight.mu
+
+    # -- modified copies ------------------------------------------------------------------
+    @staticmethod
+    def owner(key: str) -> tuple[str | None, str]:
+        """Table that owns a (flat or dotted) parameter name: ``"x_theta" -> ("blade", "x_theta")``."""
+        if "." in key:
+            table, name = key.split(".", 1)
+            if table not in _TABLES:
+                raise CaseError(key, None, f"unknown table {table!r}; tables: {sorted(_TABLES)}")
+            if name not in {f.name for f in dataclasses.fields(_TABLES[table])}:
+                raise CaseError(key, None, f"unknown key {name!r} in [{table}]")
+            return table, name
+        if key in ("name", "calibrated", "notes", "source"):
+            return None, key
+        hits = [t for t, cls in _TABLES.items() if key in {f.name for f in dataclasses.fields(cls)}]
+        if not hits:
+            raise CaseError(key, None, "not a case parameter; use a key of [rotor], [blade], "
+                            "[aero], [flight] or [model] (e.g. 'mu', 'kappa', 'x_theta')")
+        return hits[0], key
+
+    def with_(self, **changes: Any) -> "Case":
+        """A copy with parameters changed; flat (``mu``) or dotted (``"aero.kappa"``) names.
+
+        Setting ``kappa`` clears ``x_ea`` and vice versa, so that the pair stays consistent.
+        """
+        per_table: dict[str | None, dict[str, Any]] = {}
+        for key, value in changes.items():
+            table, name = self.owner(key)
+            per_table.setdefault(table, {})[name] = value
+        top = per_table.pop(None, {})
+        new = {}
+        for table, ch in per_table.items():
+            if table == "aero":
+                if "kappa" in ch and "x_ea" not in ch:
+                    ch["x_ea"] = None
+                elif "x_ea" in ch and "kappa" not in ch:
+                    ch["kappa"] = None
+            new[table] = dataclasses.replace(getattr(self, table), **ch)
+        return dataclasses.replace(self, **new, **top)
+
+    def get(self, key: str) -> Any:
+        """Value of a (flat or dotted) parameter; ``kappa`` and ``x_ea`` always answer."""
+        if key in ("kappa", "aero.kappa"):
+            return self.kappa
+        if key in ("x_ea", "aero.x_ea"):
+            return self.x_ea
+        table, name = self.owner(key)
+        return getattr(self if table is None else getattr(self, table), name)
