@@ -277,7 +277,7 @@ class _Reader:
         kwargs = {}
         for name, value in raw.items():
             if name not in schema:
-                self.unknown_key(table, name)
+                self.unknown_key(table, name, value)
             kwargs[name] = self.value(table, schema[name], value)
         for name, spec in schema.items():
             if spec.required and name not in kwargs:
@@ -296,7 +296,7 @@ class _Reader:
         except CaseError as e:
             self.reraise(e)
 
-    def unknown_key(self, table: str, name: str):
+    def unknown_key(self, table: str, name: str, value: Any):
         known = list(_SCHEMA[table])
         best = _closest(name, known)
         elsewhere = [t for t, s in _SCHEMA.items() if t != table and name in s]
@@ -306,7 +306,7 @@ class _Reader:
             msg = f"unknown key in [{table}]; did you mean {table}.{best}?"
         else:
             msg = f"unknown key in [{table}]; keys of [{table}]: {', '.join(known)}"
-        self.fail(f"{table}.{name}", None, msg, line_key=(table, name))
+        self.fail(f"{table}.{name}", value, msg, line_key=(table, name))
 
     def reraise(self, e: CaseError):
         table, _, name = e.field.partition(".")
@@ -330,14 +330,14 @@ class _Reader:
                 what = f"unknown table [{name}]; tables: {', '.join(f'[{t}]' for t in TABLES)}"
                 if best in TABLES:
                     what += f"; did you mean [{best}]?"
-                self.fail(name, None, what, line_key=(name, None))
+                self.fail(name, f"[{name}]", what, line_key=(name, None))
             if owner:
                 what = f"unknown top-level key; {name!r} belongs in [{owner[0]}]"
             elif best:
                 what = f"unknown top-level key; did you mean {best!r}?"
             else:
                 what = f"unknown top-level key; top-level keys: {', '.join(TOP_KEYS)}"
-            self.fail(name, None, what, line_key=(None, name))
+            self.fail(name, value, what, line_key=(None, name))
 
         units = data.get("units", "SI")
         if not isinstance(units, str) or units.strip().upper() != "SI":
@@ -535,14 +535,13 @@ def load_case(path: str | os.PathLike) -> Case:
     except tomllib.TOMLDecodeError as e:
         msg = str(e)
         m = re.search(r"line (\d+)", msg)
-        where = f"line {m.group(1)}: " if m else ""
         shown = ""
         if m:
             lines = text.splitlines()
             k = int(m.group(1)) - 1
             if 0 <= k < len(lines):
                 shown = f"; the line reads {lines[k].strip()!r}"
-        raise CaseError("toml", where + msg, f"valid TOML syntax (https://toml.io){shown}",
+        raise CaseError("toml", msg, f"valid TOML syntax (https://toml.io){shown}",
                         source=source) from e
     return _Reader(source, text).case(data)
 
