@@ -37,6 +37,9 @@ _EXPORTS: dict[str, str] = {
     "ModelSettings": "blade",
     "load_case": "cases",
     "save_case": "cases",
+    "case_from_dict": "cases",
+    "case_to_dict": "cases",
+    "bundled_cases": "cases",
     # structure
     "modes": "structure",
     "ModesResult": "structure",
