@@ -28,6 +28,8 @@ _EXPORTS: dict[str, str] = {
     "FrozenResult": "frozen",
     "simulate": "timedomain",
     "SimulationResult": "timedomain",
+    "frozen_statespace": "interop",
+    "monodromy_statespace": "interop",
     # model data and case files
     "Case": "blade",
     "Rotor": "blade",
