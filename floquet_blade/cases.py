@@ -573,7 +573,10 @@ def save_case(case: Case, path: str | os.PathLike) -> Path:
     >>> dataclasses.replace(back, source=case.source) == case
     True
     """
-    import tomli_w
+    try:
+        import tomli_w
+    except ImportError as e:  # a core dependency; only missing in a broken install
+        raise ImportError("save_case needs the 'tomli_w' package: pip install tomli_w") from e
 
     data = case_to_dict(case)
     text = "# floquet_blade case file (SI units; format: docs/case-file.md)\n" + tomli_w.dumps(

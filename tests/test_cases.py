@@ -545,6 +545,9 @@ def test_with_on_loaded_case():
     assert new.blade.x_theta == 0.05 and new.mu == 0.2
     assert new.x_ea == 0.3 and new.aero.kappa is None
     assert new.source == case.source  # still says where it came from
+    assert case.get("kappa") == 0.5 and case.get("x_ea") == 0.25  # x_ea = 0.75 - kappa
+    assert new.get("aero.kappa") == pytest.approx(0.45, abs=1e-15)
+    assert case.get("rotor.omega") == 23.1 and case.get("elements") == 20
     assert case.blade.x_theta == 0.0 and case.mu == 0.3  # the original is unchanged
     with pytest.raises(CaseError) as info:
         case.with_(hinge_offset=9.0)
