@@ -1,0 +1,17 @@
+"""The rotating blade structure: finite elements in coupled flap-torsion, modes,
+generalized coordinates, the Houbolt-Brooks critical eccentricity and sensitivity studies.
+
+MODEL.md sections 1-3 and 6; see ``docs/structure.md``.
+"""
+
+from .assembly import FEModel, fe_model, tension_per_omega2
+from .eccentricity import CoupledFrequencies, coupled_frequencies_vs_x_theta, critical_eccentricity
+from .generalized import GeneralizedStructure, generalized, uncoupled_basis
+from .modes import FanResult, ModesResult, fan_plot, modes
+
+__all__ = [
+    "FEModel", "fe_model", "tension_per_omega2",
+    "ModesResult", "modes", "FanResult", "fan_plot",
+    "GeneralizedStructure", "generalized", "uncoupled_basis",
+    "critical_eccentricity", "coupled_frequencies_vs_x_theta", "CoupledFrequencies",
+]

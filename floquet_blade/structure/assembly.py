@@ -1,0 +1,247 @@
+"""Assembly of the blade's finite-element matrices, root conditions and the model cache.
+
+The blade from the root ``r = e`` (``rotor.hinge_offset``) to the tip ``r = R`` is cut
+into ``model.elements`` equal elements. Node ``i`` carries the dofs
+``(w_i, w'_i, theta_i)``, global index ``3 i + (0, 1, 2)``. Root conditions remove or
+load the dofs of node 0:
+
+- ``hinged``: ``w_0 = 0``; the flap spring ``k_beta`` acts on ``w'_0`` (stiffness) and the
+  flap damper on ``w'_0`` (damping);
+- ``cantilever``: ``w_0 = w'_0 = 0``;
+- torsion clamped (``rotor.pitch_spring is None``, ``theta_0 = 0``) or a root spring
+  ``k_theta`` on ``theta_0``.
+
+A tip mass ``rotor.tip_mass`` is a point mass on the elastic axis at the tip: it adds to
+the flap mass of the tip node and to the centrifugal tension ``T(r)`` of every section.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..blade import BladeProperties, Case, Rotor
+from ..errors import InputError
+from .elements import element_matrices, gauss_rule, hermite, linear
+
+__all__ = ["FEModel", "fe_model", "tension_per_omega2"]
+
+FORMULATIONS = {"houbolt-brooks": 0.0, "second-order": 1.0}
+
+
+def tension_per_omega2(rotor: Rotor, blade: BladeProperties, r) -> np.ndarray:
+    """Centrifugal tension per unit ``Omega^2``, ``T(r)/Omega^2 = int_r^R m s ds + M_tip R``.
+
+    Exact for the piecewise-linear mass distribution of :meth:`BladeProperties.at`.
+
+    Examples
+    --------
+    >>> ro = Rotor(radius=2.0, hinge_offset=0.0, omega=1.0)
+    >>> bl = BladeProperties(mass=3.0, EI=1.0, GJ=1.0, I_theta=1.0, chord=0.1)
+    >>> float(tension_per_omega2(ro, bl, 0.0))      # m R^2 / 2
+    6.0
+    """
+    r = np.asarray(r, dtype=float)
+    R, e = rotor.radius, rotor.hinge_offset
+    inner = [] if blade.r is None else [s for s in blade.r if e < s < R]
+    b = np.array([e, *inner, R])
+    xi, wq = gauss_rule(3)
+
+    def piece(a, c):                       # int_a^c m(s) s ds, exact for linear m
+        s = a[..., None] + (c - a)[..., None] * xi
+        return (c - a) * np.sum(wq * blade.at("mass", s) * s, axis=-1)
+
+    seg = piece(b[:-1], b[1:])
+    tail = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])   # int_{b_k}^R
+    k = np.clip(np.searchsorted(b, r, side="right") - 1, 0, b.size - 2)
+    return tail[k + 1] + piece(r, b[k + 1]) + rotor.tip_mass * R
+
+
+@dataclass(frozen=True, eq=False)
+class FEModel:
+    """Assembled finite-element matrices of one rotor blade (unconstrained and constrained).
+
+    Build it with :func:`fe_model`. The global matrices (``3 (N+1)`` dofs) are split as in
+    :mod:`floquet_blade.structure.elements`; ``*_unit`` are the coupling matrices for a
+    uniform ``x_theta = 1 m`` (used by the eccentricity studies). :meth:`matrices` applies
+    the root conditions and returns the matrices in the free dofs.
+
+    Attributes
+    ----------
+    rotor, blade : Rotor, BladeProperties
+        The data it was assembled from.
+    nodes : ndarray
+        Node radii (m), ``e`` to ``R``.
+    free : ndarray
+        Global indices of the free dofs (after the root conditions).
+    parts : dict
+        Global (unconstrained) matrices ``M0, M1, M2, K_el, K_cf, K1, K2`` and the
+        ``M1_unit, M2_unit, K1_unit, K2_unit`` versions.
+    """
+
+    rotor: Rotor
+    blade: BladeProperties
+    nodes: np.ndarray
+    free: np.ndarray
+    parts: dict
+
+    @property
+    def elements(self) -> int:
+        return self.nodes.size - 1
+
+    @property
+    def n_dofs(self) -> int:
+        """Number of free dofs."""
+        return self.free.size
+
+    @property
+    def w_free(self) -> np.ndarray:
+        """Positions (in the free dofs) of the flap dofs ``w, w'``."""
+        return np.flatnonzero(self.free % 3 != 2)
+
+    @property
+    def th_free(self) -> np.ndarray:
+        """Positions (in the free dofs) of the twist dofs ``theta``."""
+        return np.flatnonzero(self.free % 3 == 2)
+
+    def _free(self, A: np.ndarray) -> np.ndarray:
+        return A[np.ix_(self.free, self.free)]
+
+    def matrices(self, formulation: str = "houbolt-brooks", *, omega: float | None = None,
+                 x_theta: float | None = None, scale: dict | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mass, damping and stiffness in the free dofs, root springs and damper included.
+
+        Parameters
+        ----------
+        formulation : {"houbolt-brooks", "second-order"}
+            ``eps = 0`` or ``1`` (MODEL.md section 2).
+        omega : float, optional
+            Rotor speed (rad/s), default ``rotor.omega``; ``0`` gives the non-rotating beam.
+        x_theta : float, optional
+            A uniform centre-of-mass offset (m) replacing the blade's own ``x_theta``.
+
+        Returns
+        -------
+        M, C, K : ndarray
+            ``C`` holds only the flap damper (modal damping is added in generalized
+            coordinates).
+        """
+        if formulation not in FORMULATIONS:
+            raise InputError("formulation", formulation, f"one of {sorted(FORMULATIONS)}")
+        eps = FORMULATIONS[formulation]
+        om = self.rotor.omega if omega is None else float(omega)
+        if not np.isfinite(om) or om < 0:
+            raise InputError("omega", omega, "a rotor speed >= 0 (rad/s)")
+        p = self.parts
+        if x_theta is None:
+            M1, M2, K1, K2 = p["M1"], p["M2"], p["K1"], p["K2"]
+        else:
+            x = float(x_theta)
+            M1, M2, K1, K2 = x * p["M1_unit"], x * x * p["M2_unit"], x * p["K1_unit"], x * x * p["K2_unit"]
+        M = p["M0"] + M1 + eps * M2
+        K = p["K_el"] + om**2 * (p["K_cf"] + K1 + eps * K2)
+        C = np.zeros_like(M)
+        ro = self.rotor
+        M[-3, -3] += ro.tip_mass
+        if ro.root == "hinged":
+            K[1, 1] += ro.flap_spring
+            C[1, 1] += ro.flap_damper
+        if ro.pitch_spring is not None:
+            K[2, 2] += ro.pitch_spring
+        return self._free(M), self._free(C), self._free(K)
+
+    def expand(self, v: np.ndarray) -> np.ndarray:
+        """Free-dof vectors ``(n_free, k)`` -> global ``(3 (N+1), k)`` with zeros at the root."""
+        v = np.asarray(v)
+        out = np.zeros((3 * self.nodes.size,) + v.shape[1:], dtype=v.dtype)
+        out[self.free] = v
+        return out
+
+    def interpolate(self, v: np.ndarray, r) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``w``, ``dw/dr`` and ``theta`` at radii ``r`` of free-dof vectors ``v`` (n_free, k).
+
+        Uses the element shape functions, so the result is exactly the finite-element field.
+        Returns three arrays ``(k, len(r))``.
+        """
+        r = np.atleast_1d(np.asarray(r, dtype=float))
+        e, R = self.nodes[0], self.nodes[-1]
+        tol = 1e-9 * R
+        if r.ndim != 1 or np.any(~np.isfinite(r)) or np.any(r < e - tol) or np.any(r > R + tol):
+            raise InputError("r", r if r.size < 6 else f"<{r.size} radii>",
+                             f"radii (1-D) inside the blade, [{e:g}, {R:g}] m")
+        g = self.expand(np.asarray(v).reshape(self.n_dofs, -1))
+        k = np.clip(np.searchsorted(self.nodes, r, side="right") - 1, 0, self.elements - 1)
+        l = self.nodes[k + 1] - self.nodes[k]
+        xi = np.clip((r - self.nodes[k]) / l, 0.0, 1.0)
+        N, dN, _ = hermite(xi, l)
+        Nt, _ = linear(xi, l)
+        wdofs = np.stack([3 * k, 3 * k + 1, 3 * k + 3, 3 * k + 4], -1)   # (len r, 4)
+        tdofs = np.stack([3 * k + 2, 3 * k + 5], -1)
+        w = np.einsum("ri,rik->kr", N, g[wdofs])
+        dw = np.einsum("ri,rik->kr", dN, g[wdofs])
+        th = np.einsum("ri,rik->kr", Nt, g[tdofs])
+        return w, dw, th
+
+
+@functools.lru_cache(maxsize=64)
+def _build(rotor: Rotor, blade: BladeProperties, elements: int, gauss_points: int) -> FEModel:
+    e, R = rotor.hinge_offset, rotor.radius
+    nodes = np.linspace(e, R, elements + 1)
+    l = np.diff(nodes)
+    xi, wq = gauss_rule(gauss_points)
+    rg = nodes[:-1, None] + l[:, None] * xi[None, :]
+    props = {k: blade.at(k, rg) for k in ("mass", "EI", "GJ", "I_theta", "x_theta")}
+    tau = tension_per_omega2(rotor, blade, rg)
+    common = dict(m=props["mass"], EI=props["EI"], GJ=props["GJ"], I_theta=props["I_theta"],
+                  tau=tau, r=rg)
+    el = element_matrices(l, wq, xi, x_theta=props["x_theta"], **common)
+    unit = element_matrices(l, wq, xi, x_theta=np.ones_like(rg), **common)
+    for k in ("M1", "M2", "K1", "K2"):
+        el[f"{k}_unit"] = unit[k]
+    n = 3 * (elements + 1)
+    parts = {}
+    for k, E in el.items():
+        G = np.zeros((n, n))
+        for i in range(elements):
+            G[3 * i:3 * i + 6, 3 * i:3 * i + 6] += E[i]
+        G.flags.writeable = False
+        parts[k] = G
+    fixed = [0] if rotor.root == "hinged" else [0, 1]
+    if rotor.pitch_spring is None:
+        fixed.append(2)
+    free = np.setdiff1d(np.arange(n), fixed)
+    nodes.flags.writeable = False
+    free.flags.writeable = False
+    return FEModel(rotor=rotor, blade=blade, nodes=nodes, free=free, parts=parts)
+
+
+def fe_model(case: Case, *, elements: int | None = None, gauss_points: int | None = None) -> FEModel:
+    """The assembled finite-element model of a case (cached on rotor, blade and mesh).
+
+    Parameters
+    ----------
+    case : Case
+    elements, gauss_points : int, optional
+        Override ``case.model.elements`` / ``case.model.gauss_points``.
+
+    Examples
+    --------
+    >>> from floquet_blade.blade import Aero
+    >>> case = Case(name="u", rotor=Rotor(radius=8.0, hinge_offset=0.3, omega=23.0),
+    ...             blade=BladeProperties(mass=9.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.4),
+    ...             aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5))
+    >>> fem = fe_model(case, elements=10)
+    >>> fem.n_dofs        # 11 nodes x 3 dofs, minus w and theta at the hinge
+    31
+    """
+    if not isinstance(case, Case):
+        raise InputError("case", type(case).__name__, "a floquet_blade.Case")
+    ne = case.model.elements if elements is None else elements
+    ng = case.model.gauss_points if gauss_points is None else gauss_points
+    for name, v in (("elements", ne), ("gauss_points", ng)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise InputError(name, v, "an integer >= 1")
+    return _build(case.rotor, case.blade, int(ne), int(ng))

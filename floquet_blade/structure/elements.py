@@ -1,0 +1,172 @@
+"""Finite-element shape functions and element matrices of the flap-torsion blade.
+
+One element spans ``r1 <= r <= r2`` (length ``l``) with the dofs
+``[w1, w1', th1, w2, w2', th2]`` (CR-2379 C15): cubic Hermite polynomials for the flap
+displacement ``w`` of the elastic axis and linear polynomials for the twist ``theta``
+(CR-2379 Appendix C). The energies of MODEL.md section 2 are integrated by Gauss
+quadrature over each element, with every property evaluated at the Gauss points, so that
+spanwise-varying properties enter exactly as interpolated.
+
+The element matrices are split by how they depend on the rotor speed ``Omega`` and on
+the centre-of-mass offset ``x_theta`` (so that sweeps over either reuse one assembly)::
+
+    M = M0 + M1 + eps*M2                       (M1 ~ x_theta, M2 ~ x_theta^2)
+    K = K_el + Omega^2 (K_cf + K1 + eps*K2)     (K1 ~ x_theta, K2 ~ x_theta^2)
+
+with ``eps = 0`` for the Houbolt-Brooks equations and ``eps = 1`` for the second-order
+formulation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "W_DOFS",
+    "TH_DOFS",
+    "gauss_rule",
+    "hermite",
+    "linear",
+    "element_matrices",
+]
+
+#: positions of ``w, w'`` (both nodes) and of ``theta`` (both nodes) in the element dofs
+W_DOFS = np.array([0, 1, 3, 4])
+TH_DOFS = np.array([2, 5])
+
+
+def gauss_rule(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre points and weights on ``[0, 1]``.
+
+    Examples
+    --------
+    >>> xi, wq = gauss_rule(2)
+    >>> float(wq.sum()), float(np.sum(wq * xi**3))   # exact up to degree 3
+    (1.0, 0.25)
+    """
+    x, w = np.polynomial.legendre.leggauss(int(n))
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+def hermite(xi, l):
+    """Cubic Hermite functions of an element and their ``r``-derivatives.
+
+    Parameters
+    ----------
+    xi : array_like
+        Local coordinate ``(r - r1) / l`` in ``[0, 1]``.
+    l : float or array_like
+        Element length (m), broadcast against ``xi``.
+
+    Returns
+    -------
+    N, dN, d2N : ndarray
+        Each of shape ``xi.shape + (4,)``: the functions multiplying
+        ``[w1, w1', w2, w2']`` and their first and second derivatives in ``r``.
+
+    Examples
+    --------
+    >>> N, dN, _ = hermite(np.array([0.0, 1.0]), 2.0)
+    >>> N.round(12).tolist(), dN.round(12).tolist()
+    ([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]], [[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    """
+    xi = np.asarray(xi, dtype=float)
+    l = np.broadcast_to(np.asarray(l, dtype=float), xi.shape)
+    x2, x3 = xi * xi, xi * xi * xi
+    N = np.stack([1 - 3 * x2 + 2 * x3, l * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, l * (x3 - x2)], -1)
+    dN = np.stack([(6 * x2 - 6 * xi) / l, 1 - 4 * xi + 3 * x2, (6 * xi - 6 * x2) / l,
+                   3 * x2 - 2 * xi], -1)
+    d2N = np.stack([(12 * xi - 6) / l**2, (6 * xi - 4) / l, (6 - 12 * xi) / l**2,
+                    (6 * xi - 2) / l], -1)
+    return N, dN, d2N
+
+
+def linear(xi, l):
+    """Linear functions of an element (multiplying ``[th1, th2]``) and their ``r``-derivative.
+
+    Examples
+    --------
+    >>> N, dN = linear(np.array([0.25]), 2.0)
+    >>> N.tolist(), dN.tolist()
+    ([[0.75, 0.25]], [[-0.5, 0.5]])
+    """
+    xi = np.asarray(xi, dtype=float)
+    l = np.broadcast_to(np.asarray(l, dtype=float), xi.shape)
+    N = np.stack([1 - xi, xi], -1)
+    dN = np.stack([-1.0 / l, 1.0 / l], -1)
+    return N, dN
+
+
+def _scatter(block: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    out = np.zeros(block.shape[:-2] + (6, 6))
+    out[..., rows[:, None], cols[None, :]] = block
+    return out
+
+
+def element_matrices(l, wq, xi, *, m, EI, GJ, I_theta, x_theta, tau, r) -> dict[str, np.ndarray]:
+    """Element matrices of ``ne`` elements, integrated at given Gauss points.
+
+    Parameters
+    ----------
+    l : array_like, shape (ne,)
+        Element lengths (m).
+    wq, xi : array_like, shape (G,)
+        Gauss weights and points on ``[0, 1]`` (see :func:`gauss_rule`).
+    m, EI, GJ, I_theta, x_theta : array_like, shape (ne, G)
+        Section properties at the Gauss points (SI).
+    tau : array_like, shape (ne, G)
+        Centrifugal tension per unit ``Omega^2``, ``T / Omega^2`` (kg m).
+    r : array_like, shape (ne, G)
+        Radius of the Gauss points (m).
+
+    Returns
+    -------
+    dict of ndarray, each (ne, 6, 6)
+        ``M0`` (``m`` and ``I_theta``), ``M1`` (``m x_theta`` coupling), ``M2``
+        (``m x_theta^2`` torsion inertia, the second-order term), ``K_el`` (``EI``, ``GJ``),
+        and per unit ``Omega^2``: ``K_cf`` (tension ``T w'^2`` and the propeller moment
+        ``I_theta theta^2``), ``K1`` (``m r x_theta theta w'``) and ``K2``
+        (``T x_theta^2 theta'^2``, second order). Symmetric, in the dof order
+        ``[w1, w1', th1, w2, w2', th2]``.
+
+    Examples
+    --------
+    >>> xi, wq = gauss_rule(4)
+    >>> one = np.ones((1, 4))
+    >>> E = element_matrices([2.0], wq, xi, m=one, EI=one, GJ=one, I_theta=one,
+    ...                      x_theta=0 * one, tau=one, r=one)
+    >>> float(E["M0"][0, 0, 0] * 420 / 2.0)    # m l / 420 * 156 (CR-2379 C8)
+    156.0
+    """
+    l = np.asarray(l, dtype=float)
+    xi = np.asarray(xi, dtype=float)
+    wq = np.asarray(wq, dtype=float)
+    ne = l.size
+    lg = np.broadcast_to(l[:, None], (ne, xi.size))
+    xig = np.broadcast_to(xi[None, :], (ne, xi.size))
+    Nw, dNw, d2Nw = hermite(xig, lg)
+    Nt, dNt = linear(xig, lg)
+    W = wq[None, :] * l[:, None]                         # (ne, G) integration weights in r
+
+    def gram(coef, A, B):
+        return np.einsum("eg,egi,egj->eij", W * coef, A, B)
+
+    m, EI, GJ, I_theta, x_theta, tau, r = (
+        np.broadcast_to(np.asarray(v, dtype=float), (ne, xi.size))
+        for v in (m, EI, GJ, I_theta, x_theta, tau, r))
+    w, t = W_DOFS, TH_DOFS
+
+    def sym(coef, A, B, rows, cols):
+        blk = _scatter(gram(coef, A, B), rows, cols)
+        return blk + np.swapaxes(blk, -1, -2)
+
+    out = {
+        "M0": _scatter(gram(m, Nw, Nw), w, w) + _scatter(gram(I_theta, Nt, Nt), t, t),
+        "M1": sym(m * x_theta, Nw, Nt, w, t),
+        "M2": _scatter(gram(m * x_theta**2, Nt, Nt), t, t),
+        "K_el": _scatter(gram(EI, d2Nw, d2Nw), w, w) + _scatter(gram(GJ, dNt, dNt), t, t),
+        "K_cf": _scatter(gram(tau, dNw, dNw), w, w) + _scatter(gram(I_theta, Nt, Nt), t, t),
+        "K1": sym(m * r * x_theta, dNw, Nt, w, t),
+        "K2": _scatter(gram(tau * x_theta**2, dNt, dNt), t, t),
+    }
+    return out

@@ -1,0 +1,221 @@
+"""Generalized coordinates of the blade (MODEL.md section 3, CR-2379 B3-B10).
+
+``w(r, t) = sum_i h_i(r) q_i(t)``, ``theta(r, t) = sum_i th_i(r) q_i(t)``, bending
+coordinates first, then torsion. Two bases (``case.model.basis``):
+
+``"uncoupled"``
+    the lowest bending modes of the bending-only problem and the lowest torsion modes of
+    the torsion-only problem, both at ``x_theta = 0`` (CR-2379's choice): a bending
+    coordinate has ``th_i = 0``, a torsion coordinate ``h_i = 0``. The coupled matrices of
+    the case (its own ``x_theta`` and formulation) projected on them give the generalized
+    mass ``alpha_ij``, stiffness ``gamma_ij`` and their off-diagonal coupling (Tables 4a, 4b).
+``"coupled"``
+    eigenvectors of the full rotating structural problem, kinds by dominant kinetic energy;
+    ``M`` and ``K`` are then diagonal.
+
+Normalisation: the dominant component of each shape has its largest nodal magnitude equal
+to 1 (1 m of tip flap, or 1 rad of tip twist for uniform blades), positive at the tip.
+
+Damping: modal viscous ratio ``zeta = case.model.damping_ratio`` on every coordinate,
+``beta_i = 2 zeta sqrt(|alpha_ii gamma_ii|)`` on the diagonal, plus the flap-hinge damper
+``c_beta h_i'(e) h_j'(e)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..blade import BladeProperties, Case, ModelSettings, Rotor
+from ..errors import InputError
+from .assembly import FEModel, _build
+from .modes import classify, normalise, solve_modes
+
+__all__ = ["GeneralizedStructure", "generalized", "uncoupled_basis"]
+
+
+def uncoupled_basis(fem: FEModel, n_bending: int | None, n_torsion: int | None, *,
+                    omega: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bending-only and torsion-only modes at ``x_theta = 0`` as free-dof vectors.
+
+    Returns ``(Phi_b, Phi_t, omega_squared)``: ``Phi_b`` (n_free, n_bending) has zero twist,
+    ``Phi_t`` (n_free, n_torsion) zero flap; ``omega_squared`` their uncoupled eigenvalues
+    (bending first). ``None`` keeps every mode of that kind.
+    """
+    M, _, K = fem.matrices("houbolt-brooks", omega=omega, x_theta=0.0)
+    w, t = fem.w_free, fem.th_free
+    out, lams = [], []
+    for idx, n in ((w, n_bending), (t, n_torsion)):
+        lam, V = solve_modes(K[np.ix_(idx, idx)], M[np.ix_(idx, idx)])
+        n = idx.size if n is None else min(n, idx.size)
+        Phi = np.zeros((fem.n_dofs, n))
+        Phi[idx] = V[:, :n]
+        out.append(Phi)
+        lams.append(lam[:n])
+    kinds = ["bending"] * out[0].shape[1] + ["torsion"] * out[1].shape[1]
+    Phi = normalise(fem, np.hstack(out), kinds)
+    nb = out[0].shape[1]
+    return Phi[:, :nb], Phi[:, nb:], np.concatenate(lams)
+
+
+@dataclass(frozen=True, eq=False)
+class GeneralizedStructure:
+    """Generalized structural matrices of a blade (the structure -> aerodynamics contract).
+
+    Attributes
+    ----------
+    M, C, K : ndarray
+        ``(n, n)`` generalized mass (kg-like), damping and stiffness in physical time ``t``,
+        SI, centrifugal stiffening, root springs, flap damper and modal damping included.
+    kinds : tuple of str
+        ``"bending"``/``"torsion"`` per coordinate, bending first.
+    labels : tuple of str
+        ``("B1", "B2", ..., "T1", ...)``.
+    case : Case
+        The case it was built from.
+    basis : str
+        ``"uncoupled"`` or ``"coupled"``.
+    omega_squared : ndarray
+        Eigenvalues of the basis modes (uncoupled: of the bending-only / torsion-only
+        problems; coupled: of the full problem), rad^2/s^2.
+    vectors : ndarray
+        Basis vectors in the free finite-element dofs, in columns.
+    fem : FEModel
+        The finite-element model.
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    kinds: tuple
+    labels: tuple
+    case: Case
+    basis: str
+    omega_squared: np.ndarray
+    vectors: np.ndarray = field(repr=False)
+    fem: FEModel = field(repr=False)
+
+    @property
+    def n(self) -> int:
+        """Number of generalized coordinates."""
+        return len(self.kinds)
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        """Signed ``sqrt`` of :attr:`omega_squared` (rad/s)."""
+        return np.sign(self.omega_squared) * np.sqrt(np.abs(self.omega_squared))
+
+    def shapes(self, r) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(h, dh, th)`` at radii ``r``: each ``(n, len(r))``.
+
+        ``h`` is the flap displacement of the elastic axis per unit coordinate (m), ``dh``
+        its slope ``dw/dr``, ``th`` the twist (rad), interpolated with the element shape
+        functions. ``r`` must lie in ``[hinge_offset, radius]``.
+        """
+        return self.fem.interpolate(self.vectors, r)
+
+    def table(self, digits: int = 4) -> str:
+        """The generalized mass, damping and stiffness tables (CR-2379 Tables 4a, 4b, 5)."""
+        def fmt(A, title):
+            head = " " * 6 + "".join(f"{lab:>13}" for lab in self.labels)
+            rows = [f"{lab:>6}" + "".join(f"{v:13.{digits}e}" for v in row)
+                    for lab, row in zip(self.labels, A)]
+            return "\n".join([title, head, *rows])
+
+        x = self.case.blade.x_theta
+        xs = f"{x:g} m" if np.ndim(x) == 0 else "spanwise table"
+        return "\n\n".join([
+            f"{self.case.name}: {self.basis} basis, {self.case.model.formulation}, x_theta = {xs}",
+            fmt(self.M, "generalized mass alpha_ij"),
+            fmt(self.C, "generalized damping beta_ij (N s per unit q)"),
+            fmt(self.K, "generalized stiffness gamma_ij"),
+        ])
+
+    def plot(self, n_points: int = 101):
+        """Basis shapes ``h_i(r)`` and ``th_i(r)``."""
+        import matplotlib.pyplot as plt
+
+        r = np.linspace(self.fem.nodes[0], self.fem.nodes[-1], n_points)
+        h, _, th = self.shapes(r)
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+        for i, lab in enumerate(self.labels):
+            a1.plot(r, h[i], label=lab)
+            a2.plot(r, th[i], label=lab)
+        a1.set(xlabel="r (m)", ylabel="h (m per unit q)", title="flap")
+        a2.set(xlabel="r (m)", ylabel="theta (rad per unit q)", title="twist")
+        a1.legend(fontsize="small")
+        fig.suptitle(f"{self.case.name}: {self.basis} generalized coordinates")
+        fig.tight_layout()
+        return fig
+
+
+def _labels(kinds) -> tuple[str, ...]:
+    nb = sum(k == "bending" for k in kinds)
+    return tuple([f"B{i + 1}" for i in range(nb)] + [f"T{i + 1}" for i in range(len(kinds) - nb)])
+
+
+def _freeze(*arrays):
+    for a in arrays:
+        a.flags.writeable = False
+
+
+@functools.lru_cache(maxsize=256)
+def _generalized(rotor: Rotor, blade: BladeProperties, model: ModelSettings):
+    fem = _build(rotor, blade, model.elements, model.gauss_points)
+    M, Cd, K = fem.matrices(model.formulation)
+    nb, nt = model.bending_modes, model.torsion_modes
+    if model.basis == "uncoupled":
+        Pb, Pt, lam = uncoupled_basis(fem, nb, nt)
+        V = np.hstack([Pb, Pt])
+        kinds = ("bending",) * Pb.shape[1] + ("torsion",) * Pt.shape[1]
+    else:
+        lam_all, Vall = solve_modes(K, M)
+        k_all, _ = classify(fem, M, Vall)
+        b = np.flatnonzero(k_all == "bending")[:nb]
+        t = np.flatnonzero(k_all == "torsion")[:nt]
+        sel = np.concatenate([b, t])
+        kinds = tuple(str(k) for k in k_all[sel])
+        V = normalise(fem, Vall[:, sel], kinds)
+        lam = lam_all[sel]
+    Mg = V.T @ M @ V
+    Kg = V.T @ K @ V
+    Mg, Kg = 0.5 * (Mg + Mg.T), 0.5 * (Kg + Kg.T)
+    if model.basis == "coupled":           # exact zeros off the diagonal
+        Mg, Kg = np.diag(np.diag(Mg)), np.diag(np.diag(Kg))
+    Cg = V.T @ Cd @ V + np.diag(2.0 * model.damping_ratio * np.sqrt(np.abs(np.diag(Mg) * np.diag(Kg))))
+    lam = np.asarray(lam, dtype=float)
+    _freeze(Mg, Cg, Kg, V, lam)
+    return GeneralizedStructure(M=Mg, C=Cg, K=Kg, kinds=kinds, labels=_labels(kinds), case=None,
+                                basis=model.basis, omega_squared=lam, vectors=V, fem=fem)
+
+
+def generalized(case: Case) -> GeneralizedStructure:
+    """Generalized structural mass, damping and stiffness of a case (MODEL.md section 3).
+
+    Settings from ``case.model``: ``formulation``, ``elements``, ``gauss_points``,
+    ``bending_modes``, ``torsion_modes``, ``basis`` and ``damping_ratio``. The result is
+    cached on ``(case.rotor, case.blade, case.model)``: sweeps over ``mu`` or ``kappa``
+    reuse it, a change of ``x_theta``, ``omega`` or mesh builds a new one.
+
+    Examples
+    --------
+    >>> from floquet_blade.blade import Aero, BladeProperties, Case, ModelSettings, Rotor
+    >>> case = Case(name="uniform", rotor=Rotor(radius=8.0, hinge_offset=0.3, omega=23.0),
+    ...             blade=BladeProperties(mass=9.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.4,
+    ...                                   x_theta=0.02),
+    ...             aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5),
+    ...             model=ModelSettings(elements=10, bending_modes=2, torsion_modes=1))
+    >>> gs = generalized(case)
+    >>> gs.labels, gs.M.shape
+    (('B1', 'B2', 'T1'), (3, 3))
+    >>> h, dh, th = gs.shapes([8.0])
+    >>> h[:, 0].round(6).tolist(), th[:, 0].round(6).tolist()   # unit tip values
+    ([1.0, 1.0, 0.0], [0.0, 0.0, 1.0])
+    """
+    if not isinstance(case, Case):
+        raise InputError("case", type(case).__name__, "a floquet_blade.Case")
+    gs = _generalized(case.rotor, case.blade, case.model)
+    return dataclasses.replace(gs, case=case)
