@@ -1,0 +1,321 @@
+"""Periodic aerodynamic matrices (MODEL.md section 4) against independent truths.
+
+Truths used: the closed-form rigid-flap equation of MODEL.md section 4 (exact identity),
+closed-form spanwise integrals of the strip loads for rigid flap / rigid pitch shapes
+(polynomials integrated by numpy.polynomial, split by hand at the reversed-flow radius),
+and an adaptive quadrature (scipy.integrate.quad_vec) of the strip loads written out term
+by term from MODEL.md for the finite-element shapes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from numpy.polynomial import Polynomial as Poly
+from scipy.integrate import quad_vec
+
+import floquet_blade as fb
+from floquet_blade.aero import AeroModel, aero_coefficients, lock_number, reversed_flow_edges
+from floquet_blade.blade import Aero, BladeProperties, Case, ModelSettings, Rotor
+from floquet_blade.errors import CaseError
+
+R, OMEGA, CHORD, MASS = 8.534, 23.1, 0.4167, 9.23
+RHO, A_LIFT = 1.225, 5.73
+
+
+@dataclass(frozen=True)
+class RigidBlade:
+    """Rigid flap about a hinge at ``e`` (``h = r - e``) and optionally rigid pitch (``th = 1``)."""
+
+    e: float
+    pitch: bool = False
+
+    @property
+    def kinds(self):
+        return ("bending", "torsion") if self.pitch else ("bending",)
+
+    @property
+    def labels(self):
+        return ("B1", "T1") if self.pitch else ("B1",)
+
+    def shapes(self, r):
+        r = np.asarray(r, float)
+        h = [r - self.e] + ([np.zeros_like(r)] if self.pitch else [])
+        dh = [np.ones_like(r)] + ([np.zeros_like(r)] if self.pitch else [])
+        th = [np.zeros_like(r)] + ([np.ones_like(r)] if self.pitch else [])
+        return np.array(h), np.array(dh), np.array(th)
+
+
+def make_case(*, e=0.0, cutout=0.0, mu=0.3, kappa=0.5, x_ea=None, reversed_flow=True,
+              noncirculatory=True, tip_loss=1.0, chord=CHORD, r=None, bending=1, torsion=0):
+    aero = dict(rho=RHO, lift_slope=A_LIFT, reversed_flow=reversed_flow,
+                noncirculatory=noncirculatory, tip_loss=tip_loss)
+    aero.update(x_ea=x_ea) if x_ea is not None else aero.update(kappa=kappa)
+    return Case(
+        name="test",
+        rotor=Rotor(radius=R, hinge_offset=e, omega=OMEGA),
+        blade=BladeProperties(mass=MASS, EI=1e5, GJ=9.75e4, I_theta=0.12, chord=chord, r=r,
+                              root_cutout=cutout),
+        aero=Aero(**aero),
+        flight=fb.Flight(mu=mu),
+        model=ModelSettings(elements=8, bending_modes=bending, torsion_modes=torsion),
+    )
+
+
+PSI = np.linspace(0.0, 2 * np.pi, 37)
+
+
+# ---------------------------------------------------------------------------------------
+# rigid-flap limit: the exact equation of MODEL.md section 4
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("mu", [0.0, 0.3, 0.8, 1.6])
+def test_rigid_flap_limit_coefficients_exact(mu):
+    case = make_case(mu=mu, reversed_flow=False, noncirculatory=False)
+    I_b = MASS * R ** 3 / 3
+    gamma = RHO * A_LIFT * CHORD * R ** 4 / I_b
+    assert lock_number(case) == pytest.approx(gamma, rel=1e-12)
+    M_a, C_a, K_a = AeroModel(case, RigidBlade(0.0)).matrices(psi=PSI)
+    # beta'' + gamma/8 (1 + 4/3 mu sin psi) beta' + gamma/8 (4/3 mu cos psi + mu^2 sin 2psi) beta
+    damping = gamma / 8 * (1 + 4 / 3 * mu * np.sin(PSI))
+    stiffness = gamma / 8 * (4 / 3 * mu * np.cos(PSI) + mu ** 2 * np.sin(2 * PSI))
+    np.testing.assert_allclose(C_a[:, 0, 0] / (I_b * OMEGA), damping, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(K_a[:, 0, 0] / (I_b * OMEGA ** 2), stiffness, rtol=1e-12,
+                               atol=1e-12)
+    assert M_a[0, 0] == 0.0
+
+
+# ---------------------------------------------------------------------------------------
+# reversed flow: closed-form integrals split at r* = -mu R sin psi
+# ---------------------------------------------------------------------------------------
+def _split_integral(poly_fwd, poly_rev, r0, r1, rstar):
+    """int_{r0}^{r1} of poly_rev on r < r*, poly_fwd on r > r*."""
+    rs = min(max(rstar, r0), r1)
+    Pf, Pr = poly_fwd.integ(), poly_rev.integ()
+    return (Pr(rs) - Pr(r0)) + (Pf(r1) - Pf(rs))
+
+
+@pytest.mark.parametrize("mu,cutout,tip_loss", [(0.3, 0.0, 1.0), (0.45, 1.366, 0.97),
+                                                (1.2, 0.5, 1.0)])
+def test_rigid_flap_reversed_flow_closed_form(mu, cutout, tip_loss):
+    """C_a, K_a of a rigid flap with |U_T| against hand-split polynomial integrals."""
+    e = 0.3048
+    case = make_case(e=e, cutout=cutout, mu=mu, noncirculatory=False, tip_loss=tip_loss)
+    model = AeroModel(case, RigidBlade(e), panels=1)        # one panel: only the split helps
+    psi = np.linspace(0, 2 * np.pi, 73)
+    _, C_a, K_a = model.matrices(psi=psi)
+    r0, r1 = max(e, cutout), tip_loss * R
+    q = 0.5 * RHO * A_LIFT * CHORD
+    for k, p in enumerate(psi):
+        d = mu * R * math.sin(p)
+        U = OMEGA * Poly([d, 1.0])                           # U_T(r)
+        h = Poly([-e, 1.0])
+        V = mu * OMEGA * R * math.cos(p)
+        # C = int q |U| h^2 ; K = int q |U| V h  (w' = 1)
+        c_ref = _split_integral(q * U * h * h, -q * U * h * h, r0, r1, -d)
+        k_ref = _split_integral(q * U * V * h, -q * U * V * h, r0, r1, -d)
+        assert C_a[k, 0, 0] == pytest.approx(c_ref, rel=1e-11, abs=1e-9)
+        assert K_a[k, 0, 0] == pytest.approx(k_ref, rel=1e-11, abs=1e-9)
+
+
+def test_quarter_chord_ea_forward_flow_couplings_vanish():
+    """x_ea = 0.25: R11 = S11 = 0 and no circulatory moment wherever the flow is forward."""
+    case = make_case(e=0.3048, cutout=1.366, mu=0.3, kappa=0.5, torsion=1)
+    co = aero_coefficients(case, mu=[0.0, 0.1, 0.3, 0.6], psi=PSI, structure=RigidBlade(0.3048,
+                                                                                     True))
+    r0 = 1.366
+    for i, mu in enumerate(co.mu):
+        forward = -mu * R * np.sin(PSI) <= r0 + 1e-12      # no reversed flow on the span
+        assert forward.any()
+        scale = np.max(np.abs(co.P11[i]))
+        np.testing.assert_allclose(co.R11[i, forward], 0.0, atol=1e-13 * scale)
+        np.testing.assert_allclose(co.S11[i, forward], 0.0, atol=1e-13 * scale)
+        # rigid pitch: q11 is the whole circulatory moment per unit pitch
+        np.testing.assert_allclose(co.q11[i, forward], 0.0, atol=1e-13 * scale)
+        if mu > 0.2:
+            assert np.max(np.abs(co.R11[i, ~forward])) > 1e-6 * scale
+
+
+def test_quarter_chord_ea_reversed_flow_pitch_damping_and_stiffness():
+    """x_ea = 0.25: p11 only from the forward part, q11 < 0 (JA Fig. 7), vs closed forms."""
+    e, cut = 0.3048, 1.366
+    psi = np.radians([200.0, 240.0, 270.0, 300.0, 330.0])
+    b = CHORD / 2
+    q = 0.5 * RHO * A_LIFT * CHORD
+    nc = math.pi * RHO * b ** 2
+    for mu in (0.4, 1.3):
+        case = make_case(e=e, cutout=cut, mu=mu, kappa=0.5, torsion=1)
+        co = aero_coefficients(case, psi=psi, structure=RigidBlade(e, True))
+        for k, p in enumerate(psi):
+            d = mu * R * math.sin(p)
+            U = OMEGA * Poly([d, 1.0])
+            # p11 = int_{forward} nc |U| b (1/2 - a_h) with a_h = -1/2; zero where reversed
+            p_ref = _split_integral(nc * b * U, 0 * U, cut, R, -d)
+            # q11 = -int q |U| U e_sigma: e_+ = 0, e_- = (0.25 - 0.75) c
+            q_ref = _split_integral(0 * U, -q * (-U) * U * (-0.5 * CHORD), cut, R, -d)
+            assert co.p11[0, k] == pytest.approx(p_ref, rel=1e-11, abs=1e-10)
+            assert co.q11[0, k] == pytest.approx(q_ref, rel=1e-11, abs=1e-10)
+            if -d > cut:
+                assert co.q11[0, k] < 0.0
+        # the whole span reversed at psi = 270 deg for mu = 1.3 > 1: no pitch damping at all
+        if mu > 1:
+            assert co.p11[0, 2] == pytest.approx(0.0, abs=1e-12 * np.max(co.p11))
+
+
+def test_hover_matrices_constant_in_azimuth():
+    case = make_case(e=0.3048, mu=0.0, kappa=0.4, torsion=1)
+    _, C_a, K_a = AeroModel(case, RigidBlade(0.3048, True)).matrices(psi=PSI)
+    np.testing.assert_allclose(C_a, np.broadcast_to(C_a[0], C_a.shape), rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(K_a, np.broadcast_to(K_a[0], K_a.shape), rtol=1e-13, atol=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# full matrices for the finite-element shapes, against adaptive quadrature of MODEL.md
+# ---------------------------------------------------------------------------------------
+def _strip_matrices_reference(case, structure, mu, psi, x_ea):
+    """(M_a, C_a, K_a) at one azimuth by quad_vec of the MODEL.md loads, term by term."""
+    a = case.aero
+    om, Rr = case.rotor.omega, case.rotor.radius
+    f = 1.0 if a.noncirculatory else 0.0
+    r0 = max(case.rotor.hinge_offset, case.blade.root_cutout)
+    r1 = a.tip_loss * Rr
+
+    def integrand(r):
+        h, dh, th = (x[:, 0] for x in structure.shapes(np.array([r])))
+        c = float(case.blade.at("chord", r))
+        b = c / 2
+        ah = 2 * x_ea - 1
+        U = om * (r + mu * Rr * math.sin(psi))
+        sig = (1.0 if U >= 0 else -1.0) if a.reversed_flow else 1.0
+        absU = abs(U) if a.reversed_flow else U
+        s = (0.75 - x_ea) * c if sig > 0 else (0.25 - x_ea) * c
+        e_ = (x_ea - a.x_ac) * c if sig > 0 else (x_ea - a.x_cp_rev) * c
+        V = mu * om * Rr * math.cos(psi)
+        qc = 0.5 * a.rho * a.lift_slope * c * absU
+        ncf = f * math.pi * a.rho * b ** 2
+        # loads per unit q_j (stiffness), qdot_j (damping), qddot_j (mass)
+        L_k = qc * (U * th - V * dh)
+        L_c = qc * (-h + s * th) + ncf * U * th
+        L_m = ncf * (-h - b * ah * th)
+        M_k = e_ * qc * (U * th - V * dh)
+        M_c = e_ * qc * (-h + s * th) + ncf * (-absU * b * (0.5 - sig * ah) * th)
+        M_m = ncf * (-b * ah * h - b ** 2 * (1 / 8 + ah ** 2) * th)
+        out = [np.outer(h, Lx) + np.outer(th, Mx) for Lx, Mx in
+               ((L_m, M_m), (L_c, M_c), (L_k, M_k))]
+        return -np.array(out)
+
+    rstar = -mu * Rr * math.sin(psi)
+    pts = sorted({x for x in list(structure.fem.nodes) + [rstar] if r0 < x < r1})
+    edges = [r0] + pts + [r1]
+    total = 0.0
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        val, _ = quad_vec(integrand, lo, hi, epsabs=1e-12, epsrel=1e-12)
+        total = total + val
+    return total
+
+
+@pytest.fixture(scope="module")
+def fe_structure():
+    from floquet_blade.structure.generalized import generalized
+
+    case = make_case(e=0.3048, cutout=1.366, bending=2, torsion=1,
+                     chord=(0.45, 0.38), r=(0.3048, R))
+    return case, generalized(case)
+
+
+@pytest.mark.parametrize("mu,psi_deg,x_ea", [(0.35, 250.0, 0.37), (0.8, 300.0, 0.18),
+                                             (0.25, 60.0, 0.25)])
+def test_fe_shapes_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea):
+    """Tapered chord, cutout, reversed flow, non-circulatory terms; any x_ea."""
+    case, st = fe_structure
+    case = case.with_(x_ea=x_ea)
+    psi = math.radians(psi_deg)
+    ref = _strip_matrices_reference(case, st, mu, psi, x_ea)
+    M_a, C_a, K_a = AeroModel(case, st).matrices(mu=mu, psi=np.array([psi]))
+    for got, want in zip((M_a, C_a[0], K_a[0]), ref):
+        scale = np.max(np.abs(want))
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10 * scale)
+
+
+def test_quadrature_converged_at_default_points(fe_structure):
+    """Default Gauss points are exact for the element shapes: doubling them changes nothing."""
+    case, st = fe_structure
+    psi = np.linspace(0, 2 * np.pi, 25)
+    m4 = AeroModel(case, st).matrices(mu=0.45, psi=psi)
+    m8 = AeroModel(case, st, gauss_points=8).matrices(mu=0.45, psi=psi)
+    for a, b in zip(m4, m8):
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * np.max(np.abs(b)))
+
+
+def test_kappa_sweep_reuses_quadrature(fe_structure):
+    """matrices(x_ea=...) from one model equals a model built for that x_ea."""
+    case, st = fe_structure
+    model = AeroModel(case, st)
+    for kappa in (0.3, 0.45, 0.6):
+        direct = AeroModel(case.with_(kappa=kappa), st).matrices(mu=0.3, psi=PSI)
+        reused = model.matrices(mu=0.3, psi=PSI, x_ea=0.75 - kappa)
+        for a, b in zip(direct, reused):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(a)))
+
+
+# ---------------------------------------------------------------------------------------
+# edges, errors, plot
+# ---------------------------------------------------------------------------------------
+def test_reversed_flow_edges_are_where_the_circle_meets_the_span():
+    case = make_case(e=0.3048, cutout=1.366, mu=0.4)
+    edges = reversed_flow_edges(case)
+    assert len(edges) == 2
+    np.testing.assert_allclose(-0.4 * R * np.sin(edges), 1.366, rtol=1e-12)
+    assert len(reversed_flow_edges(case, mu=1.2)) == 4       # also where it covers the tip
+    assert len(reversed_flow_edges(case, mu=0.1)) == 0       # mu R < cutout
+    assert len(reversed_flow_edges(case.with_(reversed_flow=False))) == 0
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    (dict(mu=-0.1), "flight.mu"),
+    (dict(kappa=1.0), "aero.kappa"),
+    (dict(kappa=-0.3), "aero.kappa"),
+    (dict(mu=[0.2, -0.3]), "flight.mu"),
+])
+def test_bad_overrides_name_the_key(kwargs, field):
+    case = make_case()
+    with pytest.raises(CaseError) as err:
+        aero_coefficients(case, structure=RigidBlade(0.0), **kwargs)
+    assert err.value.field == field
+
+
+@pytest.mark.parametrize("change,field", [
+    (dict(rho=0.0), "aero.rho"), (dict(lift_slope=-5.7), "aero.lift_slope"),
+    (dict(x_ea=1.2), "aero.x_ea"),
+])
+def test_bad_aero_data_name_the_key(change, field):
+    with pytest.raises(CaseError) as err:
+        make_case().with_(**change)
+    assert err.value.field == field
+
+
+def test_empty_lifting_span_is_an_error():
+    case = make_case(cutout=5.0, tip_loss=0.5)
+    with pytest.raises(CaseError) as err:
+        AeroModel(case, RigidBlade(0.0))
+    assert err.value.field == "aero.tip_loss"
+
+
+def test_named_coefficients_and_plot():
+    case = make_case(e=0.3048, cutout=1.366, torsion=1)
+    co = aero_coefficients(case, mu=[0.1, 0.3], psi=PSI, structure=RigidBlade(0.3048, True))
+    assert co.Q11.shape == (2, PSI.size)
+    np.testing.assert_array_equal(co.m11, co.K_a[:, :, 0, 1])
+    np.testing.assert_array_equal(co.S11, co.C_a[:, :, 1, 0])
+    fig = co.plot()
+    assert isinstance(fig, matplotlib.figure.Figure)
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 7
+    flap_only = aero_coefficients(case, psi=PSI, structure=RigidBlade(0.3048))
+    with pytest.raises(CaseError):
+        flap_only.q11
