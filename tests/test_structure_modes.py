@@ -1,0 +1,158 @@
+"""Modes of the finite-element blade against analytic and published results."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from floquet_blade.blade import Aero, BladeProperties, Case, ModelSettings, Rotor
+from floquet_blade.errors import InputError
+from floquet_blade.structure import fan_plot, modes
+
+
+def make_case(rotor=None, blade=None, **model):
+    ro = dict(radius=1.0, hinge_offset=0.0, omega=1.0, root="cantilever")
+    ro.update(rotor or {})
+    bl = dict(mass=1.0, EI=1.0, GJ=1.0, I_theta=1.0, chord=0.1)
+    bl.update(blade or {})
+    model.setdefault("elements", 20)
+    return Case(name="test", rotor=Rotor(**ro), blade=BladeProperties(**bl),
+                aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5), model=ModelSettings(**model))
+
+
+def test_nonrotating_cantilever_beta_L():
+    """Euler-Bernoulli clamped-free beam: beta L = 1.87510, 4.69409, 7.85476."""
+    L, m, EI = 6.0, 8.0, 2.0e5
+    res = modes(make_case({"radius": L}, {"mass": m, "EI": EI}), n_bending=3, n_torsion=0, omega=0.0)
+    bl = np.array([1.87510, 4.69409, 7.85476])
+    np.testing.assert_allclose(res.frequencies, bl**2 * np.sqrt(EI / (m * L**4)), rtol=2e-5)
+    assert res.kinds == ("bending",) * 3
+
+
+def test_nonrotating_hinged_beam():
+    """Pinned-free beam: a rigid mode at 0 and tan(beta L) = tanh(beta L)."""
+    L, m, EI = 5.0, 3.0, 1.0e4
+    res = modes(make_case({"radius": L, "root": "hinged"}, {"mass": m, "EI": EI}),
+                n_bending=4, n_torsion=0, omega=0.0)
+    roots = [brentq(lambda b: np.tan(b) - np.tanh(b), (k + 0.25) * np.pi - 0.3, (k + 0.25) * np.pi + 0.3)
+             for k in (1, 2, 3)]
+    assert abs(res.frequencies[0]) < 1e-5 * res.frequencies[1]
+    np.testing.assert_allclose(res.frequencies[1:], np.array(roots)**2 * np.sqrt(EI / (m * L**4)),
+                               rtol=5e-5)
+
+
+@pytest.mark.parametrize("elements", [10, 20, 40])
+def test_torsion_bar_converges_quadratically(elements):
+    """Fixed-free torsion bar: omega_n = (2n-1) pi/(2L) sqrt(GJ/I_theta); linear elements
+    with a consistent mass overestimate omega^2 by (k h)^2/12 to leading order."""
+    L, GJ, I = 7.0, 4.0e4, 0.08
+    res = modes(make_case({"radius": L}, {"GJ": GJ, "I_theta": I}, elements=elements),
+                n_bending=0, n_torsion=3, omega=0.0)
+    k = (2 * np.arange(1, 4) - 1) * np.pi / (2 * L)
+    exact = k * np.sqrt(GJ / I)
+    h = L / elements
+    err2 = (res.frequencies / exact)**2 - 1
+    np.testing.assert_allclose(err2, (k * h)**2 / 12, rtol=0.05)
+    assert res.kinds == ("torsion",) * 3
+
+
+def test_rotation_adds_omega_squared_to_uniform_torsion():
+    """The propeller moment Omega^2 I_theta theta^2: omega^2 = omega_0^2 + Omega^2 exactly."""
+    case = make_case({"radius": 7.0, "omega": 30.0}, {"GJ": 4e4, "I_theta": 0.08})
+    r0 = modes(case, 0, 3, omega=0.0)
+    r1 = modes(case, 0, 3)
+    np.testing.assert_allclose(r1.omega_squared, r0.omega_squared + 30.0**2, rtol=1e-12)
+
+
+def test_pitch_spring_root():
+    """Torsion bar with a root spring: beta tan(beta L) = k_theta / GJ."""
+    L, GJ, I, kt = 4.0, 2.0e4, 0.05, 1.5e4
+    res = modes(make_case({"radius": L, "pitch_spring": kt}, {"GJ": GJ, "I_theta": I}, elements=60),
+                n_bending=0, n_torsion=2, omega=0.0)
+    f = lambda b: b * np.tan(b * L) - kt / GJ                         # noqa: E731
+    b = [brentq(f, 1e-6, np.pi / (2 * L) - 1e-9), brentq(f, np.pi / L + 1e-9, 1.5 * np.pi / L - 1e-9)]
+    np.testing.assert_allclose(res.frequencies, np.array(b) * np.sqrt(GJ / I), rtol=1e-3)
+
+
+# Wright, Smith, Thresher & Wang, J. Appl. Mech. 1982 (../shared/reference/README.md, sec. 3):
+# uniform rotating cantilever, units sqrt(EI/(m L^4)); the table has 5 significant digits.
+WRIGHT = [(0, 3.5160, 22.0345), (1, 3.6816, 22.1810), (2, 4.1373, 22.6149), (3, 4.7973, 23.3203),
+          (4, 5.5850, 24.2734), (5, 6.4495, 25.4461), (6, 7.3604, 26.8091), (8, 9.2568, 29.9954),
+          (10, 11.2023, 33.6404), (12, 13.1702, 37.6031)]
+
+
+def test_wright_rotating_cantilever():
+    case = make_case()                      # L = m = EI = 1: frequencies in the table's units
+    fan = fan_plot(case, [w[0] for w in WRIGHT], n_bending=2, n_torsion=0)
+    np.testing.assert_allclose(fan.frequencies, [[w[1], w[2]] for w in WRIGHT], rtol=5e-5)
+
+
+def test_hinged_blade_flap_frequency_is_omega_without_offset():
+    """w = r is an exact mode of a hinged blade with e = 0 for any EI, mass and tip mass:
+    -(T w')' = Omega^2 m r and T(R) = Omega^2 M_tip R."""
+    case = make_case({"radius": 7.0, "root": "hinged", "omega": 25.0, "tip_mass": 1.5},
+                     {"mass": (12.0, 9.0, 7.0), "EI": (3e5, 1e5, 4e4), "r": (0.0, 3.5, 7.0),
+                      "x_theta": 0.0}, elements=10)
+    res = modes(case, n_bending=1, n_torsion=1)
+    assert res.frequencies[0] == pytest.approx(25.0, rel=1e-10)
+    r = np.linspace(0, 7, 9)
+    w, dw, th = res.shapes(r)
+    np.testing.assert_allclose(w[0], r / 7.0, atol=1e-9)       # shape w = r, unit tip value
+    np.testing.assert_allclose(th[0], 0.0, atol=1e-10)
+
+
+def test_rigid_flap_with_offset_and_spring():
+    """Nearly rigid hinged blade: omega^2 = Omega^2 (1 + e S_b / I_b) + k_beta / I_b."""
+    R, e, m, Om, kb = 8.0, 0.4, 9.0, 23.0, 5e4
+    case = make_case({"radius": R, "hinge_offset": e, "root": "hinged", "omega": Om, "flap_spring": kb},
+                     {"mass": m, "EI": 1e12}, elements=6)
+    L = R - e
+    S, Ib = m * L**2 / 2, m * L**3 / 3
+    res = modes(case, 1, 0)
+    assert res.omega_squared[0] == pytest.approx(Om**2 * (1 + e * S / Ib) + kb / Ib, rel=1e-6)
+
+
+def test_convergence_with_element_count():
+    errs = []
+    for ne in (2, 4, 8, 16):
+        res = modes(make_case(elements=ne), 2, 0, omega=6.0)
+        errs.append(abs(res.frequencies[1] / 26.8091 - 1))
+    assert all(b < a for a, b in zip(errs, errs[1:]))
+    assert errs[-1] < 1e-4
+
+
+def test_zero_modes_of_one_kind_and_classification():
+    case = make_case({"radius": 8.0, "root": "hinged", "omega": 23.0},
+                     {"mass": 9.0, "EI": 1e5, "GJ": 5e4, "I_theta": 0.1, "x_theta": 0.01})
+    both = modes(case, 3, 2)
+    assert both.kinds.count("bending") == 3 and both.kinds.count("torsion") == 2
+    assert np.all(np.diff(both.frequencies) > 0)
+    assert modes(case, 0, 2).kinds == ("torsion", "torsion")
+    np.testing.assert_allclose(modes(case, 0, 2).frequencies, both.frequencies[[k == "torsion" for k in both.kinds]])
+    assert both.labels[:1] == ("B1",)
+    np.testing.assert_allclose(both.per_rev, both.frequencies / 23.0)
+    assert "B1" in both.table()
+
+
+def test_bad_input_names_the_field():
+    case = make_case()
+    with pytest.raises(InputError, match="n_bending"):
+        modes(case, -1, 1)
+    with pytest.raises(InputError, match="n_bending"):
+        modes(case, 0, 0)
+    with pytest.raises(InputError, match="omegas"):
+        fan_plot(case, [-1.0, 2.0])
+    res = modes(case, 1, 1)
+    with pytest.raises(InputError, match=r"^r = "):
+        res.shapes([1.5])
+
+
+def test_plots_return_figures():
+    from matplotlib.figure import Figure
+
+    case = make_case(elements=6)
+    assert isinstance(modes(case, 2, 1).plot(), Figure)
+    assert isinstance(fan_plot(case, [0.0, 1.0, 2.0], 2, 1).plot(), Figure)
