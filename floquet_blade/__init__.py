@@ -81,3 +81,10 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return __all__
+
+
+# Modules whose name is also the name of the function they export: import them now so that
+# the package attribute is the function, not the submodule (a later ``import
+# floquet_blade.floquet`` does not rebind it).
+from .floquet import floquet  # noqa: E402
+from .frozen import frozen  # noqa: E402

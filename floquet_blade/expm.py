@@ -1,0 +1,66 @@
+"""Batched matrix exponential for the fixed-step integrators.
+
+Taylor polynomial of degree 16 evaluated with the Paterson-Stockmeyer scheme (6 batched
+matrix products), with per-matrix scaling and squaring so that ``||X / 2^s||_1 <= 0.8``;
+the truncation error is then below ``0.8**17 / 17! = 6e-17`` relative. The steps of a
+Floquet integration have small, similar norms, so most matrices need no squaring at all
+and the whole batch costs a handful of ``numpy.matmul`` calls.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["expm_batch"]
+
+_DEGREE = 16
+_THETA = 0.8
+_COEF = np.array([1.0 / math.factorial(k) for k in range(_DEGREE + 1)])
+
+
+def expm_batch(X: np.ndarray) -> np.ndarray:
+    """``exp(X[k])`` for every matrix of a stack ``X`` of shape ``(..., n, n)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.linalg import expm
+    >>> X = np.random.default_rng(0).normal(size=(5, 3, 3))
+    >>> bool(np.allclose(expm_batch(X), expm(X), rtol=1e-13, atol=1e-13))
+    True
+    """
+    X = np.asarray(X)
+    shape = X.shape
+    n = shape[-1]
+    if X.ndim < 2 or shape[-2] != n:
+        raise ValueError(f"expm_batch needs (..., n, n) arrays, got {shape}")
+    X = X.reshape((-1, n, n))
+    norms = np.abs(X).sum(axis=-2).max(axis=-1)
+    with np.errstate(divide="ignore"):
+        s = np.where(norms > _THETA, np.ceil(np.log2(np.maximum(norms, 1e-300) / _THETA)), 0)
+    s = s.astype(int)
+    if s.any():
+        X = X / (2.0 ** s)[:, None, None]
+    eye = np.eye(n, dtype=X.dtype)
+    X2 = X @ X
+    X3 = X2 @ X
+    X4 = X2 @ X2
+    c = _COEF
+
+    def block(j):
+        return c[4 * j] * eye + c[4 * j + 1] * X + c[4 * j + 2] * X2 + c[4 * j + 3] * X3
+
+    Y = block(3) + c[16] * X4
+    Y = block(2) + X4 @ Y
+    Y = block(1) + X4 @ Y
+    Y = block(0) + X4 @ Y
+    smax = int(s.max()) if s.size else 0
+    for j in range(smax):
+        idx = np.nonzero(s > j)[0]
+        if idx.size == Y.shape[0]:
+            Y = Y @ Y
+        else:
+            Y[idx] = Y[idx] @ Y[idx]
+    return Y.reshape(shape)

@@ -1,0 +1,891 @@
+"""Floquet analysis of ``x' = A(t) x``: the transition matrix over one period and its spectrum.
+
+One front function, :func:`floquet`, with a method registry (:data:`METHODS`):
+
+``"magnus4"``
+    4th-order Magnus integrator, 2 Gauss-Legendre nodes per step (default).
+``"magnus6"``
+    6th-order Magnus integrator, 3 Gauss-Legendre nodes per step.
+``"rk4"``
+    classic Runge-Kutta, 4th order (the step map is a matrix polynomial).
+``"hsu"``
+    Hsu's piecewise-constant exponential, ``A`` frozen at each step's midpoint, 2nd order.
+``"scipy"``
+    adaptive :func:`scipy.integrate.solve_ivp` (DOP853 by default), the reference.
+
+The fixed-step methods build one factor per step with a batched matrix exponential and
+keep them (``steps x n x n`` floats), so that
+
+* the monodromy matrix [Q] is their ordered product;
+* multipliers spanning many orders of magnitude (a heavily damped mode beside a neutral
+  one) are computed from the factors by the periodic Schur decomposition of SLICOT
+  (``slycot.mb03vd`` / ``mb03wd``), which never forms the product; this happens by default
+  whenever the spread of the multipliers calls for it (``schur="auto"``);
+* Floquet modes (the periodic part of each solution and its harmonics) are available.
+
+Exponents ``s_k = ln(lambda_k) / T`` are known only up to ``i 2 pi j / T``. The result
+resolves ``j`` by the *dominant-harmonic rule*: ``j`` is chosen so that the periodic part
+``p_k(t) = exp(-s_k t) x_k(t)`` of the Floquet mode has its largest harmonic at zero
+frequency (``exponent_rule`` says so). For a constant ``A`` this returns ``eig(A)``
+exactly, whatever ``|Im| T``.
+
+Every result carries evidence of its accuracy: the Liouville residual
+``|ln det Q - int tr A|`` and the change of the multipliers when the number of steps is
+doubled; ``status`` is 1 (with a ``message``) when either check fails.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import linear_sum_assignment
+
+from .errors import AccuracyWarning, InputError
+from .expm import expm_batch
+from .periodic import PeriodicSystem, as_system, step_grid
+
+__all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
+           "monodromy_factors"]
+
+#: default relative accuracy targeted when ``steps`` is not given
+DEFAULT_RTOL = 1e-9
+#: a result whose checks exceed this is flagged (status 1)
+CHECK_TOL = 1e-6
+MAX_STEPS = 2 ** 16
+
+_GL2 = np.array([0.5 - math.sqrt(3) / 6, 0.5 + math.sqrt(3) / 6])
+_GL3 = np.array([0.5 - math.sqrt(15) / 10, 0.5, 0.5 + math.sqrt(15) / 10])
+
+
+def _comm(X, Y):
+    return X @ Y - Y @ X
+
+
+# -------------------------------------------------------------------------------------------
+# step maps: each takes (sampler, grid) and returns (factors (..., N, n, n), nfev)
+# `sampler(t)` returns A at the 1-D array t with shape (..., len(t), n, n).
+# -------------------------------------------------------------------------------------------
+def _nodes(grid: np.ndarray, c: np.ndarray) -> np.ndarray:
+    h = np.diff(grid)
+    return (grid[:-1, None] + h[:, None] * c[None, :]).ravel()
+
+
+def _magnus4(sampler, grid):
+    h = np.diff(grid)
+    N = h.size
+    A = sampler(_nodes(grid, _GL2))
+    A = A.reshape(A.shape[:-3] + (N, 2) + A.shape[-2:])
+    A1, A2 = A[..., 0, :, :], A[..., 1, :, :]
+    hh = h[:, None, None]
+    omega = 0.5 * hh * (A1 + A2) + (math.sqrt(3) / 12) * hh ** 2 * _comm(A2, A1)
+    return expm_batch(omega), 2 * N
+
+
+def _magnus6(sampler, grid):
+    # Blanes, Casas & Ros (2000) sixth-order Magnus with 3 Gauss-Legendre nodes
+    h = np.diff(grid)
+    N = h.size
+    A = sampler(_nodes(grid, _GL3))
+    A = A.reshape(A.shape[:-3] + (N, 3) + A.shape[-2:])
+    A1, A2, A3 = A[..., 0, :, :], A[..., 1, :, :], A[..., 2, :, :]
+    hh = h[:, None, None]
+    a1 = hh * A2
+    a2 = (math.sqrt(15) / 3) * hh * (A3 - A1)
+    a3 = (10.0 / 3.0) * hh * (A3 - 2.0 * A2 + A1)
+    c1 = _comm(a1, a2)
+    c2 = -(1.0 / 60.0) * _comm(a1, 2.0 * a3 + c1)
+    omega = a1 + a3 / 12.0 + (1.0 / 240.0) * _comm(-20.0 * a1 - a3 + c1, a2 + c2)
+    return expm_batch(omega), 3 * N
+
+
+def _rk4(sampler, grid):
+    h = np.diff(grid)
+    N = h.size
+    t = np.concatenate([grid[:-1, None], (grid[:-1] + 0.5 * h)[:, None], grid[1:, None]], axis=1)
+    A = sampler(t.ravel())
+    A = A.reshape(A.shape[:-3] + (N, 3) + A.shape[-2:])
+    A0, Am, A1 = A[..., 0, :, :], A[..., 1, :, :], A[..., 2, :, :]
+    n = A.shape[-1]
+    eye = np.eye(n)
+    hh = h[:, None, None]
+    K1 = A0
+    K2 = Am @ (eye + 0.5 * hh * K1)
+    K3 = Am @ (eye + 0.5 * hh * K2)
+    K4 = A1 @ (eye + hh * K3)
+    return eye + (hh / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4), 3 * N
+
+
+def _hsu(sampler, grid):
+    h = np.diff(grid)
+    A = sampler(0.5 * (grid[:-1] + grid[1:]))
+    return expm_batch(h[:, None, None] * A), h.size
+
+
+@dataclass(frozen=True)
+class _Method:
+    name: str
+    order: int
+    step: Callable | None
+    description: str
+    h_rho: float  # initial step guess: h * spectral radius of A
+
+
+#: the method registry: name -> description (``order``, ``description``)
+METHODS: dict[str, _Method] = {
+    "magnus4": _Method("magnus4", 4, _magnus4, "4th-order Magnus, 2 Gauss nodes", 0.15),
+    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.4),
+    "rk4": _Method("rk4", 4, _rk4, "classic Runge-Kutta 4", 0.1),
+    "hsu": _Method("hsu", 2, _hsu, "Hsu's piecewise-constant exponential (midpoint)", 0.01),
+    "scipy": _Method("scipy", 0, None, "adaptive scipy.integrate.solve_ivp (reference)", 0.0),
+}
+
+_OPTIONS = {"rtol", "atol", "integrator", "max_steps", "refine", "chunks", "resolve"}
+DEFAULT_CHUNKS = 256
+
+
+# -------------------------------------------------------------------------------------------
+# products and spectra
+# -------------------------------------------------------------------------------------------
+def _ordered_product(F: np.ndarray) -> np.ndarray:
+    """``F[..., N-1] @ ... @ F[..., 0]`` by pairwise (tree) reduction, batched."""
+    while F.shape[-3] > 1:
+        N = F.shape[-3]
+        if N % 2:
+            last = F[..., -1:, :, :]
+            F = F[..., :-1, :, :]
+        else:
+            last = None
+        F = F[..., 1::2, :, :] @ F[..., 0::2, :, :]
+        if last is not None:
+            F = np.concatenate([F, last], axis=-3)
+    return F[..., 0, :, :]
+
+
+def _chunk_products(F: np.ndarray, chunks: int) -> np.ndarray:
+    """Group the N factors (last three axes) into ``chunks`` consecutive products."""
+    N = F.shape[-3]
+    chunks = max(1, min(chunks, N))
+    bounds = np.linspace(0, N, chunks + 1).round().astype(int)
+    return np.stack([_ordered_product(F[..., a:b, :, :]) for a, b in zip(bounds[:-1], bounds[1:])],
+                    axis=-3)
+
+
+def _periodic_schur_eigvals(chunks: np.ndarray) -> np.ndarray:
+    """Eigenvalues of ``C[p-1] @ ... @ C[0]`` without forming it (SLICOT periodic Schur)."""
+    import slycot
+
+    n = chunks.shape[-1]
+    # slycot wants A_1 * A_2 * ... * A_p with A[:, :, j-1] = A_j: A_1 is the last factor
+    A = np.asfortranarray(np.transpose(chunks[::-1], (1, 2, 0)).astype(float))
+    HQ, _tau = slycot.mb03vd(n, 1, n, A)
+    H = np.asfortranarray(HQ.copy())
+    p = H.shape[2]
+    for j in range(p):  # clear the reflectors stored below the Hessenberg/triangular parts
+        H[:, :, j] = np.triu(H[:, :, j], -1 if j == 0 else 0)
+    Z = np.zeros_like(H, order="F")
+    _T, _Z, W = slycot.mb03wd("E", "N", n, 1, n, 1, n, H, Z)
+    return np.asarray(W, dtype=complex)
+
+
+def _deflated_eigvals(F: np.ndarray, threshold: float = 1e-6, depth: int = 0) -> np.ndarray:
+    """Eigenvalues of ``F[N-1] @ ... @ F[0]`` accurate relative to their own size.
+
+    Periodic deflation: the dominant multipliers (``|lambda| >= threshold * rho``) and their
+    invariant subspace are well determined by the product; the subspace is carried through
+    the factors with orthogonal bases ``Z_j`` (a QR step per factor), which makes every
+    ``Z_j' F_j Z_{j-1}`` block upper triangular. The remaining multipliers are those of the
+    product of the trailing blocks, formed factor by factor without ever multiplying the
+    small part by the large one; the same treatment is applied to them in turn.
+    """
+    n = F.shape[-1]
+    Q = _ordered_product(F)
+    lam = scipy.linalg.eigvals(Q)
+    mags = np.abs(lam)
+    rho = mags.max() if n else 0.0
+    if n <= 1 or rho == 0 or mags.min() >= threshold * rho or depth > n:
+        return lam
+    thr = threshold * rho
+    T, Z0, k = scipy.linalg.schur(Q, output="real", sort=lambda re, im: np.hypot(re, im) >= thr)
+    if k == 0 or k == n:
+        return lam
+    big = scipy.linalg.eigvals(T[:k, :k])
+    Z = Z0
+    small = []
+    for j in range(F.shape[0]):
+        Y = F[j] @ Z[:, :k]
+        Zn, _r = np.linalg.qr(Y, mode="complete")
+        # keep the complement's orientation close to the previous one (well-scaled blocks)
+        G = Zn.T @ F[j] @ Z
+        small.append(G[k:, k:])
+        Z = Zn
+    close = (Z0.T @ Z)[k:, k:]
+    trailing = np.array(small + [close])
+    return np.concatenate([big, _deflated_eigvals(trailing, threshold, depth + 1)])
+
+
+def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Permutation ``p`` with ``values[p]`` closest to ``reference`` (log distance)."""
+    if reference.size <= 1:
+        return np.arange(values.size)
+    la = np.log(np.where(reference == 0, 1e-300, reference).astype(complex))[:, None]
+    lb = np.log(np.where(values == 0, 1e-300, values).astype(complex))[None, :]
+    cost = np.abs(np.exp(1j * la.imag) - np.exp(1j * lb.imag)) + np.abs(la.real - lb.real)
+    _r, c = linear_sum_assignment(cost)
+    return c
+
+
+def _sort_order(mult: np.ndarray) -> np.ndarray:
+    # largest magnitude first, then positive imaginary part first, stable for conjugates
+    return np.lexsort((-mult.imag, -np.round(np.abs(mult), 12)))
+
+
+def _matrix_change(Q: np.ndarray, Qc: np.ndarray) -> np.ndarray:
+    """``||Q - Qc||_F / ||Q||_F`` over the last two axes: the refinement measure.
+
+    The monodromy matrix is what the step count controls; its relative change bounds the
+    change of every well-conditioned multiplier, and (unlike a multiplier-by-multiplier
+    comparison) it is not fooled by defective multipliers at a stability boundary nor by
+    multipliers far below the largest one (those are taken care of by periodic deflation).
+    """
+    num = np.linalg.norm(Q - Qc, axis=(-2, -1))
+    den = np.maximum(np.linalg.norm(Q, axis=(-2, -1)), 1e-300)
+    return num / den
+
+
+def _relative_change(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest change between two multiplier sets, relative to each multiplier's size."""
+    if a.size == 0:
+        return 0.0
+    p = _match(a, b)
+    b = b[p]
+    scale = np.maximum(np.abs(a), 1e-12 * max(np.max(np.abs(a)), 1e-300))
+    return float(np.max(np.abs(a - b) / scale))
+
+
+# -------------------------------------------------------------------------------------------
+# results
+# -------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class FloquetModes:
+    """Floquet modes ``x_k(t) = exp(s_k t) p_k(t)`` with ``p_k`` periodic.
+
+    Attributes
+    ----------
+    t : ndarray (m,)
+        Sample times over one period from ``t0``.
+    periodic : ndarray (k, m, n)
+        Periodic part ``p_k(t)`` of each mode (eigenvector ``v_k`` at ``t0``).
+    harmonic_numbers : ndarray (H,)
+        Harmonic indices ``j`` (frequency ``2 pi j / T``).
+    harmonics : ndarray (k, H, n)
+        Fourier coefficients of ``p_k``; ``harmonic_power`` (k, H) sums them over states.
+    exponents : ndarray (k,)
+        The resolved exponents ``s_k`` the periodic parts refer to.
+    """
+
+    t: np.ndarray
+    periodic: np.ndarray
+    harmonic_numbers: np.ndarray
+    harmonics: np.ndarray
+    exponents: np.ndarray
+
+    @property
+    def harmonic_power(self) -> np.ndarray:
+        return np.sum(np.abs(self.harmonics) ** 2, axis=-1)
+
+    def plot(self, k: int = 0, ax=None):
+        """Periodic part of mode ``k`` versus time, one line per state (real part)."""
+        import matplotlib.pyplot as plt
+
+        fig = ax.figure if ax is not None else plt.figure()
+        ax = ax or fig.add_subplot()
+        ax.plot(self.t, self.periodic[k].real)
+        ax.set_xlabel("t")
+        ax.set_ylabel(f"Re p_{k}(t)")
+        ax.set_title(f"Floquet mode {k}: s = {self.exponents[k]:.4g}")
+        return fig
+
+
+@dataclass(frozen=True, eq=False)
+class FloquetResult:
+    """Transition matrix over one period, its multipliers and exponents, with accuracy checks.
+
+    Attributes
+    ----------
+    system : PeriodicSystem or None
+        The analysed system (``None`` for results of :func:`floquet_batch`).
+    method, steps, t0 : str, int, float
+        How the result was computed (``steps`` is the step count actually used).
+    monodromy : ndarray (n, n)
+        [Q] = Phi(t0 + T, t0).
+    multipliers : ndarray (n,)
+        Eigenvalues of [Q], largest magnitude first.
+    exponents : ndarray (n,)
+        Floquet exponents per unit time, imaginary part resolved (``exponent_rule``).
+    exponents_principal : ndarray (n,)
+        ``log(multipliers) / T`` with the principal logarithm.
+    refinement_error : float or None
+        Relative (Frobenius) change of [Q] between ``steps / 2`` and ``steps`` (or, with
+        automatic steps, the last doubling); for the returned result the error is about
+        this divided by ``2**order - 1``.
+    liouville_residual : float
+        ``|ln det Q - int tr A dt|`` (a relative error of ``det Q``).
+    status : int
+        0 when the checks pass, 1 when one of them fails (see ``message``).
+    """
+
+    system: PeriodicSystem | None
+    method: str
+    steps: int
+    t0: float
+    period: float
+    monodromy: np.ndarray
+    multipliers: np.ndarray
+    exponents: np.ndarray
+    exponents_principal: np.ndarray
+    eigenvectors: np.ndarray | None
+    exponent_rule: str
+    refinement_error: float | None
+    liouville_residual: float
+    trace_integral: float
+    status: int
+    message: str
+    nfev: int
+    elapsed: float
+    used_schur: bool = False
+    factors: np.ndarray | None = field(default=None, repr=False)
+    grid: np.ndarray | None = field(default=None, repr=False)
+    _modes: FloquetModes | None = field(default=None, repr=False)
+
+    @property
+    def spectral_radius(self) -> float:
+        """``max |lambda_k|``: the growth of the worst disturbance per period."""
+        return float(np.max(np.abs(self.multipliers)))
+
+    @property
+    def is_stable(self) -> bool:
+        """True when every multiplier lies strictly inside the unit circle."""
+        return bool(self.spectral_radius < 1.0)
+
+    @property
+    def n(self) -> int:
+        return self.monodromy.shape[0]
+
+    def modes(self, samples: int | None = None) -> FloquetModes:
+        """Floquet modes (periodic parts and harmonic content); needs the stored factors."""
+        if self._modes is not None and samples is None:
+            return self._modes
+        if self.factors is None:
+            raise InputError("modes", None, "a result that kept its step factors "
+                             "(fixed-step method, keep_factors=True)")
+        return _modes_from(self.factors, self.grid, self.eigenvectors, self.exponents,
+                           self.period, samples)
+
+    def to_statespace(self):
+        """The monodromy as a discrete-time ``control.StateSpace`` with ``dt = period``.
+
+        Its poles are the multipliers, so ``control.damp`` applies.
+        """
+        import control
+
+        n = self.n
+        return control.ss(self.monodromy, np.zeros((n, 1)), np.eye(n), np.zeros((n, 1)),
+                          dt=self.period)
+
+    def summary(self) -> str:
+        """A text table of multipliers and exponents."""
+        lines = [f"Floquet analysis: method={self.method} steps={self.steps} "
+                 f"status={self.status} ({self.message})",
+                 f"spectral radius {self.spectral_radius:.10g} -> "
+                 f"{'stable' if self.is_stable else 'UNSTABLE'}",
+                 f"{'k':>3} {'|lambda|':>14} {'arg(lambda)':>12} {'Re s':>14} {'Im s':>14}"]
+        for k, (lam, s) in enumerate(zip(self.multipliers, self.exponents)):
+            lines.append(f"{k:3d} {abs(lam):14.8g} {np.angle(lam):12.6f} {s.real:14.8g} "
+                         f"{s.imag:14.8g}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
+    def plot(self, ax=None):
+        """Multipliers in the complex plane with the unit circle."""
+        import matplotlib.pyplot as plt
+
+        fig = ax.figure if ax is not None else plt.figure(figsize=(5, 5))
+        ax = ax or fig.add_subplot()
+        th = np.linspace(0, 2 * np.pi, 361)
+        ax.plot(np.cos(th), np.sin(th), "k-", lw=0.8, label="|lambda| = 1")
+        ax.plot(self.multipliers.real, self.multipliers.imag, "o", label="multipliers")
+        ax.set_aspect("equal")
+        ax.set_xlabel("Re lambda")
+        ax.set_ylabel("Im lambda")
+        ax.set_title(f"Floquet multipliers ({'stable' if self.is_stable else 'unstable'}, "
+                     f"rho = {self.spectral_radius:.5g})")
+        ax.legend(loc="upper right", fontsize="small")
+        return fig
+
+
+# -------------------------------------------------------------------------------------------
+# modes and exponent resolution
+# -------------------------------------------------------------------------------------------
+def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
+    """``Phi(t_j) V`` at the step boundaries listed in ``take`` (indices into 0..N)."""
+    N = F.shape[-3]
+    out = np.empty(V.shape[:-2] + (take.size,) + V.shape[-2:], dtype=complex)
+    want = np.zeros(N + 1, dtype=bool)
+    want[take] = True
+    pos = {j: i for i, j in enumerate(take)}
+    X = V.astype(complex)
+    if want[0]:
+        out[..., pos[0], :, :] = X
+    for j in range(N):
+        X = F[..., j, :, :] @ X
+        if want[j + 1]:
+            out[..., pos[j + 1], :, :] = X
+    return out
+
+
+def _sample_indices(grid: np.ndarray, samples: int) -> np.ndarray:
+    N = grid.size - 1
+    if samples >= N:
+        return np.arange(N)
+    target = grid[0] + (grid[-1] - grid[0]) * np.arange(samples) / samples
+    return np.unique(np.searchsorted(grid, target).clip(0, N - 1))
+
+
+def _modes_from(F, grid, V, s_principal, period, samples=None) -> FloquetModes:
+    samples = samples or min(grid.size - 1, 256)
+    idx = _sample_indices(grid, samples)
+    t = grid[idx] - grid[0]
+    X = _trajectory(F, V, idx)  # (m, n, k)
+    X = np.transpose(X, (2, 0, 1))  # (k, m, n)
+    return _harmonics(X, t, period, s_principal)
+
+
+def _harmonics(X, t, period, s):
+    """Fourier content of ``exp(-s t) x(t)`` sampled at (possibly non-uniform) ``t``."""
+    m = t.size
+    p = X * np.exp(-s[:, None, None] * t[None, :, None])
+    # quadrature weights for a periodic function on a non-uniform grid (trapezoid)
+    tt = np.concatenate([t, [period]])
+    w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))
+    H = max(1, (m - 1) // 2)
+    js = np.arange(-H, H + 1)
+    E = np.exp(-2j * np.pi * js[:, None] * t[None, :] / period) * w[None, :] / period  # (H, m)
+    c = np.einsum("hm,kmn->khn", E, p)
+    return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
+
+
+def _resolve(F, grid, V, s0, period, samples=64) -> np.ndarray:
+    """Dominant-harmonic rule: shift each principal exponent by ``i 2 pi j / T``."""
+    modes = _modes_from(F, grid, V, s0, period, samples)
+    power = modes.harmonic_power  # (k, H)
+    j = modes.harmonic_numbers[np.argmax(power, axis=1)]
+    return s0 + 2j * np.pi * j / period
+
+
+RULE = ("dominant harmonic: Im s shifted by 2 pi j / T so that the periodic part of the "
+        "Floquet mode has its largest harmonic at zero frequency")
+
+
+# -------------------------------------------------------------------------------------------
+# the core
+# -------------------------------------------------------------------------------------------
+def _check_options(method: str, options: dict) -> None:
+    if method not in METHODS:
+        raise InputError("method", method, f"one of {sorted(METHODS)}")
+    unknown = set(options) - _OPTIONS
+    if unknown:
+        raise InputError("options", sorted(unknown), f"known options are {sorted(_OPTIONS)}")
+
+
+def _check_steps(steps) -> int | None:
+    if steps is None:
+        return None
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+        raise InputError("steps", steps, "a positive integer, or None to choose automatically")
+    if steps > MAX_STEPS:
+        raise InputError("steps", steps, f"at most {MAX_STEPS}")
+    return int(steps)
+
+
+def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float) -> int:
+    """A first step count from the spectral radius and harmonic content of sampled A."""
+    rho = float(np.max(np.abs(np.linalg.eigvals(sample)))) if sample.size else 0.0
+    # harmonic content: highest significant harmonic of the sampled entries
+    m = sample.shape[-3]
+    spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
+    spec = spec.reshape(-1, spec.shape[-2], spec.shape[-1]).max(axis=(0, 2))
+    sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
+    K = int(sig.max()) if sig.size else 0
+    scale = (rtol / DEFAULT_RTOL) ** (1.0 / meth.order)
+    h = meth.h_rho * scale / max(rho, 2 * np.pi * K / period, 1e-12)
+    N = int(np.ceil(period / h))
+    return int(min(max(16, 4 * K, N), MAX_STEPS))
+
+
+def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(), t0=0.0):
+    """Step factors of a fixed-step method: ``(factors (..., N, n, n), grid, nfev)``."""
+    grid = step_grid(period, steps, tuple(edges), t0)
+    F, nfev = METHODS[method].step(sampler, grid)
+    return F, grid, nfev
+
+
+def _spectrum(F, Q, schur, chunks):
+    """Multipliers (sorted) and eigenvectors of Q, using periodic Schur when asked or needed."""
+    lam, V = scipy.linalg.eig(Q)
+    used = False
+    mags = np.abs(lam)
+    rho = mags.max() if mags.size else 0.0
+    spread = (mags.min() / rho) if rho > 0 else 1.0
+    if schur == "slycot":
+        W = _periodic_schur_eigvals(_chunk_products(F, chunks))
+        lam, V, used = W, V[:, _match(W, lam)], True
+    elif schur is True or (schur == "auto" and spread < 1e-6 and Q.shape[0] > 1):
+        W = _deflated_eigvals(_chunk_products(F, chunks))
+        lam, V, used = W, V[:, _match(W, lam)], True
+    order = _sort_order(lam)
+    return lam[order], V[:, order], used
+
+
+def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
+            nfev, elapsed, rtol_check, keep_factors, resolve, samples=64):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s0 = np.log(lam.astype(complex)) / period
+    n = Q.shape[0]
+    if resolve and F is not None:
+        s = _resolve(F, grid, V, s0, period, samples)
+        rule = RULE
+    else:
+        s = s0
+        rule = "principal logarithm: Im s in (-pi/T, pi/T]"
+    # det Q = prod(lambda_k): checking the multipliers themselves (also the tiny ones)
+    with np.errstate(divide="ignore"):
+        logdet = float(np.sum(np.log(np.abs(lam)))) if lam.size else 0.0
+    lres = abs(logdet - trace_int) if np.isfinite(logdet) else math.inf
+    problems = []
+    if not np.all(np.isfinite(Q)):
+        problems.append("the transition matrix is not finite")
+    if change is not None and change > rtol_check:
+        problems.append(f"the monodromy changed by {change:.2e} (relative) when the steps "
+                        f"were doubled; increase steps")
+    if lres > rtol_check * max(1.0, n):
+        problems.append(f"Liouville residual |ln det Q - int tr A| = {lres:.2e}")
+    status = 1 if problems else 0
+    message = "; ".join(problems) if problems else (
+        "checks passed" + (f" (refinement {change:.1e}" if change is not None else " (")
+        + f", Liouville {lres:.1e})")
+    return FloquetResult(
+        system=system, method=method, steps=grid.size - 1 if grid is not None else 0, t0=t0,
+        period=period, monodromy=Q, multipliers=lam, exponents=s, exponents_principal=s0,
+        eigenvectors=V, exponent_rule=rule, refinement_error=change,
+        liouville_residual=float(lres), trace_integral=float(trace_int), status=status,
+        message=message, nfev=nfev, elapsed=elapsed, used_schur=used,
+        factors=F if keep_factors else None, grid=grid if keep_factors else None)
+
+
+def _scipy_monodromy(system: PeriodicSystem, t0, rtol, atol, integrator, chunks):
+    from scipy.integrate import solve_ivp
+
+    n = system.n
+    T = system.period
+    cuts = step_grid(T, max(1, chunks), system.edges, t0) if chunks > 1 or system.edges else \
+        np.array([t0, t0 + T])
+    factors = []
+    nfev = 0
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        def rhs(t, y):
+            return (system(t) @ y.reshape(n, n)).ravel()
+
+        sol = solve_ivp(rhs, (a, b), np.eye(n).ravel(), method=integrator, rtol=rtol, atol=atol)
+        if not sol.success:
+            raise InputError("method", "scipy", f"solve_ivp failed: {sol.message}")
+        nfev += sol.nfev
+        factors.append(sol.y[:, -1].reshape(n, n))
+    return np.array(factors), cuts, nfev
+
+
+def floquet(
+    A,
+    period: float | None = None,
+    method: str = "magnus4",
+    steps: int | None = None,
+    *,
+    edges: Sequence[float] | None = None,
+    schur: bool | str = "auto",
+    t0: float = 0.0,
+    keep_factors: bool = True,
+    warn: bool = True,
+    **options: Any,
+) -> FloquetResult:
+    """Transition matrix over one period of ``x' = A(t) x`` and its Floquet spectrum.
+
+    Parameters
+    ----------
+    A : PeriodicSystem or callable
+        The system; a plain callable ``A(t) -> (n, n)`` needs ``period`` (wrap a vectorized
+        callable in :class:`PeriodicSystem` with ``vectorized=True``).
+    period : float, optional
+        Required when ``A`` is a callable.
+    method : str
+        A key of :data:`METHODS`.
+    steps : int, optional
+        Number of steps. ``None`` chooses them: a first guess from the spectral radius and
+        harmonic content of ``A``, doubled until the multipliers change by less than
+        ``rtol`` (default 1e-9) relative between two refinements.
+    edges : sequence of float, optional
+        Extra step edges (kinks of ``A``), added to the system's own.
+    schur : {"auto", True, False}
+        Use the periodic Schur decomposition of the step factors for the multipliers:
+        ``"auto"`` when their magnitudes spread over more than 6 orders.
+    t0 : float
+        Starting phase; the multipliers do not depend on it.
+    keep_factors : bool
+        Keep the step factors on the result (needed by :meth:`FloquetResult.modes`).
+    warn : bool
+        Emit :class:`~floquet_blade.errors.AccuracyWarning` when a check fails.
+    **options
+        ``rtol`` (target of the automatic steps, also scipy's), ``atol`` (scipy),
+        ``integrator`` (scipy's method name, default ``"DOP853"``), ``max_steps``,
+        ``refine`` (False skips the step-doubling check), ``chunks`` (factors grouped
+        for periodic Schur, default 64), ``resolve`` (False: principal exponents only).
+
+    Returns
+    -------
+    FloquetResult
+
+    Examples
+    --------
+    The hovering flap equation ``beta'' + gamma/8 beta' + beta = 0`` with ``gamma = 12``
+    has exponents ``-0.75 +- 0.66144 i`` per rev (the principal logarithm alone would
+    report the alias ``-+ 0.33856 i``):
+
+    >>> import numpy as np
+    >>> import floquet_blade as fb
+    >>> res = fb.floquet(lambda psi: np.array([[0.0, 1.0], [-1.0, -1.5]]), 2 * np.pi)
+    >>> np.round(res.exponents, 5)
+    array([-0.75+0.66144j, -0.75-0.66144j])
+    >>> res.is_stable, res.status
+    (True, 0)
+    """
+    t_start = time.perf_counter()
+    _check_options(method, options)
+    steps = _check_steps(steps)
+    system = as_system(A, period)
+    T = system.period
+    all_edges = tuple(system.edges) + tuple(system._clean_edges(edges))
+    rtol = float(options.get("rtol", DEFAULT_RTOL))
+    if not (0 < rtol < 1):
+        raise InputError("rtol", rtol, "a number in (0, 1)")
+    max_steps = _check_steps(options.get("max_steps", MAX_STEPS))
+    refine = bool(options.get("refine", True))
+    chunks = int(options.get("chunks", DEFAULT_CHUNKS))
+    resolve = bool(options.get("resolve", True))
+    if schur not in ("auto", True, False, "slycot"):
+        raise InputError("schur", schur, "'auto', True, False or 'slycot'")
+    trace_int = system.trace_integral(t0)
+    rtol_check = max(CHECK_TOL, 10 * rtol)
+
+    if method == "scipy":
+        F, grid, nfev = _scipy_monodromy(system, t0, rtol if "rtol" in options else 1e-12,
+                                         float(options.get("atol", 1e-14)),
+                                         options.get("integrator", "DOP853"),
+                                         chunks if schur is True else 1)
+        Q = _ordered_product(F)
+        lam, V, used = _spectrum(F, Q, schur, chunks)
+        return _finish(system=system, method=method, period=T, t0=t0, F=None, grid=grid, Q=Q,
+                       lam=lam, V=V, used=used, trace_int=trace_int, change=None, nfev=nfev,
+                       elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
+                       keep_factors=False, resolve=False)
+
+    meth = METHODS[method]
+    sampler = system.sample
+    nfev = 0
+    if steps is None:
+        probe = sampler(t0 + T * np.arange(64) / 64)
+        nfev += 64
+        N = _initial_steps(probe, T, meth, rtol)
+        prev = None
+        while True:
+            F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
+            nfev += k
+            Q = _ordered_product(F)
+            if prev is not None:
+                change = float(_matrix_change(Q, prev))
+                if change / (2 ** meth.order - 1) <= rtol or 2 * N > max_steps:
+                    break
+            elif not refine:
+                change = None
+                break
+            prev = Q
+            N *= 2
+    else:
+        change = None
+        if refine and steps >= 2:
+            Fc, _g, k = monodromy_factors(sampler, T, steps // 2, method, all_edges, t0)
+            nfev += k
+            prev = _ordered_product(Fc)
+        F, grid, k = monodromy_factors(sampler, T, steps, method, all_edges, t0)
+        nfev += k
+        Q = _ordered_product(F)
+        if refine and steps >= 2:
+            change = float(_matrix_change(Q, prev))
+    lam, V, used = _spectrum(F, Q, schur, chunks)
+    res = _finish(system=system, method=method, period=T, t0=t0, F=F, grid=grid, Q=Q, lam=lam,
+                  V=V, used=used, trace_int=trace_int, change=change, nfev=nfev,
+                  elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
+                  keep_factors=keep_factors, resolve=resolve)
+    if warn and res.status != 0:
+        warnings.warn(f"floquet: {res.message}", AccuracyWarning, stacklevel=2)
+    return res
+
+
+def floquet_batch(
+    A_batch: Callable[[np.ndarray], np.ndarray],
+    period: float,
+    *,
+    n: int,
+    method: str = "magnus4",
+    steps: int | None = None,
+    edges: Sequence[float] | None = None,
+    schur: bool | str = "auto",
+    t0: float = 0.0,
+    **options: Any,
+) -> list[FloquetResult]:
+    """Floquet analysis of ``P`` systems at once, vectorized across them.
+
+    Parameters
+    ----------
+    A_batch : callable
+        ``A_batch(t)`` for a 1-D array ``t`` of length ``m`` returns ``(P, m, n, n)``:
+        the ``P`` systems sampled at the same times.
+    period, n : float, int
+        Common period and state count.
+    method, steps, edges, schur, t0, **options
+        As for :func:`floquet` (``method="scipy"`` is not batched). The step count is common
+        to the batch; with ``steps=None`` it is refined until every system meets ``rtol``.
+
+    Returns
+    -------
+    list of FloquetResult
+        One per system, without stored factors (``system`` is None).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import floquet_blade as fb
+    >>> c = np.array([0.0, 0.1, 0.2])
+    >>> def A(t):  # damped Mathieu x'' + c x' + (2 - 0.4 cos 2t) x = 0 for three c
+    ...     out = np.zeros((3, t.size, 2, 2)); out[:, :, 0, 1] = 1
+    ...     out[:, :, 1, 0] = -(2 - 0.4 * np.cos(2 * t)); out[:, :, 1, 1] = -c[:, None]
+    ...     return out
+    >>> [round(r.spectral_radius, 6) for r in fb.floquet_batch(A, np.pi, n=2)]
+    [1.0, 0.854636, 0.730403]
+
+    (inside a stability region the two multipliers are a complex pair with product
+    ``exp(-c pi)``, so the spectral radius is ``exp(-c pi / 2)``, Liouville's formula.)
+    """
+    t_start = time.perf_counter()
+    _check_options(method, options)
+    if method == "scipy":
+        raise InputError("method", method, "a fixed-step method for floquet_batch "
+                         f"({sorted(k for k in METHODS if k != 'scipy')})")
+    steps = _check_steps(steps)
+    try:
+        T = float(period)
+    except (TypeError, ValueError):
+        raise InputError("period", period, "a positive finite number") from None
+    if not (math.isfinite(T) and T > 0):
+        raise InputError("period", period, "a positive finite number")
+    meth = METHODS[method]
+    rtol = float(options.get("rtol", DEFAULT_RTOL))
+    max_steps = _check_steps(options.get("max_steps", MAX_STEPS))
+    refine = bool(options.get("refine", True))
+    chunks = int(options.get("chunks", DEFAULT_CHUNKS))
+    resolve = bool(options.get("resolve", True))
+    helper = PeriodicSystem(lambda t: np.zeros((n, n)), T, check=False)
+    all_edges = helper._clean_edges(edges)
+
+    def sampler(t):
+        a = np.asarray(A_batch(np.asarray(t, float)))
+        if a.ndim != 4 or a.shape[1:] != (t.size, n, n):
+            raise InputError("A_batch", f"array of shape {a.shape}",
+                             f"shape (P, {t.size}, {n}, {n})")
+        if not np.all(np.isfinite(a)):
+            raise InputError("A_batch", "non-finite entries", "finite A for every system and t")
+        return a
+
+    nfev = 0
+    if steps is None:
+        probe = sampler(t0 + T * np.arange(64) / 64)
+        nfev += 64
+        N = _initial_steps(probe, T, meth, rtol)
+        prev = None
+        while True:
+            F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
+            nfev += k
+            Q = _ordered_product(F)
+            if prev is not None:
+                change = [float(c) for c in _matrix_change(Q, prev)]
+                if max(change) / (2 ** meth.order - 1) <= rtol or 2 * N > max_steps:
+                    break
+            elif not refine:
+                change = [None] * Q.shape[0]
+                break
+            prev = Q
+            N *= 2
+    else:
+        F, grid, k = monodromy_factors(sampler, T, steps, method, all_edges, t0)
+        nfev += k
+        Q = _ordered_product(F)
+        change = [None] * Q.shape[0]
+        if refine and steps >= 2:
+            Fc, _g, k = monodromy_factors(sampler, T, steps // 2, method, all_edges, t0)
+            nfev += k
+            change = [float(c) for c in _matrix_change(Q, _ordered_product(Fc))]
+    P = Q.shape[0]
+    # trace integral: Gauss rule of higher order than the method on the same grid
+    xg, wg = np.polynomial.legendre.leggauss(meth.order // 2 + 3)
+    a, b = grid[:-1], grid[1:]
+    tq = ((0.5 * (a + b))[:, None] + (0.5 * (b - a))[:, None] * xg[None, :]).ravel()
+    tr = np.trace(sampler(tq), axis1=-2, axis2=-1).reshape(P, a.size, xg.size)
+    trace_int = np.einsum("pkj,j,k->p", tr.real, wg, 0.5 * (b - a))
+    nfev += tq.size
+    spectra = [_spectrum(F[p], Q[p], schur, chunks) for p in range(P)]
+    lam = np.array([s[0] for s in spectra])
+    V = np.array([s[1] for s in spectra])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s0 = np.log(lam.astype(complex)) / T
+    if resolve:
+        idx = _sample_indices(grid, 64)
+        X = _trajectory(F, V, idx)  # (P, m, n, k)
+        tt = grid[idx] - grid[0]
+        s_res = np.array([_resolve_from_traj(X[p], tt, T, s0[p]) for p in range(P)])
+    else:
+        s_res = s0
+    elapsed = (time.perf_counter() - t_start) / max(P, 1)
+    out = []
+    rtol_check = max(CHECK_TOL, 10 * rtol)
+    for p in range(P):
+        r = _finish(system=None, method=method, period=T, t0=t0, F=None, grid=grid, Q=Q[p],
+                    lam=lam[p], V=V[p], used=spectra[p][2], trace_int=trace_int[p],
+                    change=change[p], nfev=nfev, elapsed=elapsed, rtol_check=rtol_check,
+                    keep_factors=False, resolve=False)
+        if resolve:
+            object.__setattr__(r, "exponents", s_res[p])
+            object.__setattr__(r, "exponent_rule", RULE)
+        out.append(r)
+    return out
+
+
+def _resolve_from_traj(X, t, period, s0):
+    modes = _harmonics(np.transpose(X, (2, 0, 1)), t, period, s0)
+    j = modes.harmonic_numbers[np.argmax(modes.harmonic_power, axis=1)]
+    return s0 + 2j * np.pi * j / period
