@@ -556,16 +556,21 @@ def _spectrum(F, Q, schur, chunks):
 
 
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
-            nfev, elapsed, rtol_check, keep_factors, resolve, samples=64):
+            nfev, elapsed, rtol_check, keep_factors, resolve, samples=64, resolved=None):
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / period
     n = Q.shape[0]
-    if resolve and F is not None:
+    if resolved is not None:
+        s, rule = resolved, RULE
+    elif resolve and F is not None:
         s = _resolve(F, grid, V, s0, period, samples)
         rule = RULE
     else:
         s = s0
         rule = "principal logarithm: Im s in (-pi/T, pi/T]"
+    # order: largest |lambda| first, then the positive (resolved) frequency first
+    order = np.lexsort((-s.imag, -np.round(np.abs(lam), 12)))
+    lam, s, s0, V = lam[order], s[order], s0[order], V[:, order]
     # det Q = prod(lambda_k): checking the multipliers themselves (also the tiny ones)
     with np.errstate(divide="ignore"):
         logdet = float(np.sum(np.log(np.abs(lam)))) if lam.size else 0.0
@@ -874,14 +879,11 @@ def floquet_batch(
     out = []
     rtol_check = max(CHECK_TOL, 10 * rtol)
     for p in range(P):
-        r = _finish(system=None, method=method, period=T, t0=t0, F=None, grid=grid, Q=Q[p],
-                    lam=lam[p], V=V[p], used=spectra[p][2], trace_int=trace_int[p],
-                    change=change[p], nfev=nfev, elapsed=elapsed, rtol_check=rtol_check,
-                    keep_factors=False, resolve=False)
-        if resolve:
-            object.__setattr__(r, "exponents", s_res[p])
-            object.__setattr__(r, "exponent_rule", RULE)
-        out.append(r)
+        out.append(_finish(system=None, method=method, period=T, t0=t0, F=None, grid=grid,
+                           Q=Q[p], lam=lam[p], V=V[p], used=spectra[p][2],
+                           trace_int=trace_int[p], change=change[p], nfev=nfev,
+                           elapsed=elapsed, rtol_check=rtol_check, keep_factors=False,
+                           resolve=False, resolved=s_res[p] if resolve else None))
     return out
 
 
