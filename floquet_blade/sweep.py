@@ -1260,24 +1260,21 @@ class EccentricityCheck:
 
 
 def _critical_values(case) -> dict[str, float]:
+    """Houbolt-Brooks critical eccentricities of the structure: 2-mode, n-mode, FE (m)."""
     try:
         from .structure import critical_eccentricity
-    except Exception:  # noqa: BLE001 - structure not available: no lines
+    except ImportError:  # structure not available: no lines
         return {}
-    res = critical_eccentricity(case)
+    m = case.model
     out: dict[str, float] = {}
-    names = {"2-mode": ("two_mode", "x_2mode", "2-mode", "two"),
-             "n-mode": ("n_mode", "x_nmode", "n-mode", "modal"),
-             "FE": ("fe", "FE", "x_fe", "finite_element")}
-    for label, keys in names.items():
-        for k in keys:
-            v = res.get(k) if isinstance(res, Mapping) else getattr(res, k, None)
-            if v is not None:
-                try:
-                    out[label] = float(v)
-                except (TypeError, ValueError):
-                    pass
-                break
+    for label, nb, nt in (("2-mode", 1, 1), ("n-mode", m.bending_modes, m.torsion_modes),
+                          ("FE", None, None)):
+        if label == "n-mode" and (nb, nt) == (1, 1):
+            continue
+        try:
+            out[label] = float(critical_eccentricity(case, nb, nt))
+        except Exception:  # noqa: BLE001 - a missing line is not a failed check
+            continue
     return out
 
 

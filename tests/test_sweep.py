@@ -318,3 +318,43 @@ def test_plots_return_figures():
     assert isinstance(ms.plot(), Figure)  # a failed point is drawn grey, not an error
     with pytest.raises(InputError, match="quantity"):
         m2.plot("colour")
+
+
+class KillsItsWorker:
+    """Factory whose first call at ``a == 1`` kills the worker process running it."""
+
+    def __init__(self, mark):
+        self.mark = str(mark)
+
+    def __call__(self, a, q):
+        import os
+
+        if a == 1.0 and not os.path.exists(self.mark):
+            with open(self.mark, "w") as fh:
+                fh.write(str(os.getpid()))
+            os._exit(1)  # the worker dies in the middle of a batch
+        return mathieu(a, q)
+
+
+def test_a_lost_dask_worker_costs_only_a_retry(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    import sys
+
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests/
+    try:
+        grid = dict(a=[0.5, 1.0, 2.0, 3.0], q=[0.2, 0.4])
+        opts = dict(progress=False, batch_size=2, **STEPS)
+        ref = fb.stability_map(mathieu, **grid, **opts)
+        factory = KillsItsWorker(tmp_path / "killed")
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                      dashboard_address=None) as cluster, \
+                distributed.Client(cluster) as client:
+            m = fb.stability_map(factory, executor=client, out=tmp_path / "ck", **grid, **opts)
+        assert (tmp_path / "killed").exists()          # a worker really died
+        assert not m.failed.any()
+        for k in ("spectral_radius", "multipliers", "max_real_exponent", "frozen_max_real"):
+            assert np.array_equal(getattr(m, k), getattr(ref, k), equal_nan=True)
+    finally:
+        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])

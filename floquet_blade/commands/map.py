@@ -1,0 +1,179 @@
+"""``floquet-blade map``: a stability map of a case over a grid of parameters.
+
+Examples of use (see ``docs/maps.md``)::
+
+    floquet-blade map cases/ch34.toml                                # default grid
+    floquet-blade map cases/ch34.toml --mu 0:1.2:61 --kappa 0.3:0.7:41 --out maps/
+    floquet-blade map uniform --x_theta 0:0.1:21 --axis formulation=houbolt-brooks,second-order
+    floquet-blade map cases/ch34.toml --dask                         # local Dask cluster
+    floquet-blade map cases/ch34.toml --dask tcp://10.0.0.5:8786     # running scheduler
+    floquet-blade map --resume --out maps/                           # finish the last sweep
+
+Writes ``<name>-map.nc`` (netCDF, :meth:`MapResult.load`), ``<name>-map.png`` and
+``<name>-map.csv`` into ``--out``; finished batches are checkpointed in
+``<out>/checkpoints`` as they arrive, and a rerun of the same sweep resumes from them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: the grid used when no axis is given: coarse enough for well under a minute on 2 cores
+DEFAULT_GRID = {"mu": "0:1.2:25", "kappa": "0.3:0.7:9"}
+#: axes with an option of their own (any other case parameter: --axis NAME=SPEC)
+NAMED_AXES = ("mu", "kappa", "x_theta", "omega", "lift_slope", "pitch_spring")
+
+_STRING_AXES = {"formulation", "basis", "root"}
+
+
+class _AxisAction(argparse.Action):
+    """Collects sweep axes in the order given on the command line."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        axes = list(getattr(namespace, "axes", None) or [])
+        if self.dest == "axis":
+            if "=" not in values:  # reported by run(), as an InputError naming --axis
+                axes.append((None, values, "--axis"))
+            else:
+                name, spec = values.split("=", 1)
+                axes.append((name.strip(), spec, "--axis " + name.strip()))
+        else:
+            axes.append((self.dest, values, option_string))
+        namespace.axes = axes
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the ``map`` sub-command to the ``floquet-blade`` parser."""
+    p = subparsers.add_parser(
+        "map", help="stability map over a grid of parameters (mu, kappa, x_theta, ...)",
+        description="Floquet stability of CASE at every point of a grid. A grid SPEC is "
+                    "start:stop:count (count values, ends included), a comma-separated "
+                    "list, or one value. With no axis the default grid is "
+                    + ", ".join(f"--{k} {v}" for k, v in DEFAULT_GRID.items()) + ".",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("case", nargs="?", metavar="CASE",
+                   help="case file (.toml) or the name of a bundled case")
+    for name in NAMED_AXES:
+        flags = [f"--{name}"] + ([f"--{name.replace('_', '-')}"] if "_" in name else [])
+        p.add_argument(*flags, dest=name, action=_AxisAction, metavar="SPEC",
+                       help=f"sweep {name}")
+    p.add_argument("--axis", dest="axis", action=_AxisAction, metavar="NAME=SPEC",
+                   help="sweep any case parameter, flat or dotted (blade.GJ=8e4:1.2e5:5; "
+                        "string values for formulation/basis/root: a,b)")
+    ex = p.add_mutually_exclusive_group()
+    ex.add_argument("--dask", nargs="?", const="dask", metavar="ADDRESS", default=None,
+                    help="run on Dask: a local cluster, or the scheduler at ADDRESS "
+                         "(start one with `dask scheduler` and `dask worker ADDRESS`)")
+    ex.add_argument("--processes", type=int, metavar="N", default=None,
+                    help="run on N local processes")
+    p.add_argument("--workers", type=int, metavar="N", default=None,
+                   help="workers of the local Dask cluster (default: CPU count)")
+    p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
+                   help="output directory (default: %(default)s)")
+    p.add_argument("--resume", action="store_true",
+                   help="finish the sweep last started in --out (CASE and grid may be omitted)")
+    p.add_argument("--restart", action="store_true",
+                   help="ignore finished points in the checkpoint and recompute them")
+    p.add_argument("--batch-size", type=int, default=64, metavar="N",
+                   help="points per batch (memory is bounded by it; default %(default)s)")
+    p.add_argument("--steps", type=int, default=None, metavar="N",
+                   help="integration steps per revolution (default: refined to tolerance)")
+    p.add_argument("--method", default=None, help="Floquet integration method (default magnus4)")
+    p.add_argument("--quantity", default="spectral_radius",
+                   choices=("spectral_radius", "max_real_exponent"), help="colour of the PNG")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run, axes=None)
+    return p
+
+
+def _parse_axis(name: str, spec: str, option: str):
+    from ..sweep import parse_grid
+
+    if name.split(".")[-1] in _STRING_AXES:
+        values = [v.strip() for v in spec.split(",")]
+        if not all(values):
+            raise InputError(option, spec, "a comma-separated list of names")
+        return values
+    return parse_grid(spec, option)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import sweep
+    from ..cases import load_case
+
+    out = Path(args.out)
+    store = out / "checkpoints"
+    options = {"method": args.method, "steps": args.steps}
+    if args.resume and args.case is None:
+        if args.axes:
+            raise InputError("--resume", "grid options without CASE",
+                             "either CASE with its grid, or --resume alone to finish the "
+                             "sweep last started in --out")
+        inputs = sweep.latest_inputs(store)
+        if "case" not in inputs:
+            raise InputError("--resume", str(store), "a checkpoint of a case sweep")
+        case = sweep._case_from_dict(inputs["case"])
+        axes = {k: np.asarray(v) for k, v in inputs["axes"].items()}
+        saved = inputs.get("options", {})
+        options = {"method": saved.get("method"), "steps": saved.get("steps"),
+                   "frozen_samples": saved.get("frozen_samples", 72)}
+    else:
+        if args.case is None:
+            raise InputError("CASE", None, "a case file or bundled case name (or --resume "
+                             "to finish the last sweep in --out)")
+        case = load_case(args.case)
+        given = args.axes or [(k, v, f"--{k}") for k, v in DEFAULT_GRID.items()]
+        axes = {}
+        for name, spec, option in given:
+            if not name:
+                raise InputError(option, spec, "NAME=SPEC, e.g. --axis blade.GJ=8e4:1.2e5:5")
+            if name in axes:
+                raise InputError(option, spec, f"{name} is already an axis; give each axis once")
+            axes[name] = _parse_axis(name, spec, option)
+    for k, v in (("--batch-size", args.batch_size), ("--processes", args.processes),
+                 ("--workers", args.workers), ("--steps", args.steps)):
+        if v is not None and v < 1:
+            raise InputError(k, v, "a positive integer")
+    executor, workers = None, args.workers
+    if args.dask is not None:
+        executor = args.dask
+    elif args.processes is not None:
+        executor, workers = "processes", args.processes
+    shape = " x ".join(f"{len(v)} {k}" for k, v in axes.items())
+    print(f"floquet-blade map: {case.name}: {shape} = {int(np.prod([len(v) for v in axes.values()]))} "
+          f"points on {executor or 'this process'}", file=sys.stderr)
+    t0 = time.perf_counter()
+    result = sweep.stability_map(
+        case, executor=executor, out=store, resume=not args.restart, batch_size=args.batch_size,
+        progress=False if args.no_progress else None, workers=workers,
+        **{k: v for k, v in options.items() if v is not None}, **axes)
+    elapsed = time.perf_counter() - t0
+    out.mkdir(parents=True, exist_ok=True)
+    stem = out / f"{case.name}-map"
+    nc = result.save(stem.with_suffix(".nc"))
+    csv = stem.with_suffix(".csv")
+    result.to_csv(csv)
+    png = stem.with_suffix(".png")
+    select = {k: v[0] for k, v in result.axes.items() if len(v) == 1} if len(result.axes) > 2 else None
+    try:
+        fig = result.plot(args.quantity, select=select)
+    except InputError as exc:  # more than two axes: no single picture
+        print(f"floquet-blade map: no PNG ({exc})", file=sys.stderr)
+    else:
+        fig.savefig(png, dpi=120, bbox_inches="tight")
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    n = result.spectral_radius.size
+    print(f"{case.name}: {int(result.stable.sum())} of {n} points stable, "
+          f"{int(result.frozen_stable.sum())} frozen-azimuth stable, {int(result.failed.sum())} failed "
+          f"({elapsed:.1f} s)")
+    print(f"wrote {nc}, {csv}" + (f", {png}" if png.exists() else ""))
+    return 0
