@@ -323,9 +323,10 @@ class AeroModel:
         h, dh, th = (np.asarray(a, dtype=float).reshape(self.n, *r.shape)
                      for a in self.structure.shapes(r.ravel()))
         out = (r, w, h, dh, th)
-        if len(self._cache) > 8:
-            self._cache.clear()
-        self._cache[key] = out
+        if r.size * self.n <= 2_000_000:               # keep a few moderate grids only
+            for k in [k for k in self._cache if k != "M"][:-2]:
+                del self._cache[k]
+            self._cache[key] = out
         return out
 
     # -- the matrices as polynomials in x_ea -----------------------------------------------

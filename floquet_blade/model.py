@@ -1,0 +1,623 @@
+"""The blade's periodic system and its Floquet analysis beside frozen-azimuth roots.
+
+MODEL.md section 5: the generalized structure (``fb.generalized(case)``: ``M_s, C_s, K_s``
+in physical time ``t``) and the periodic aerodynamics (:mod:`floquet_blade.aero`:
+``M_a, C_a(psi), K_a(psi)``) give::
+
+    (M_s + M_a) q_tt + (C_s + C_a(psi)) q_t + (K_s + K_a(psi)) q = 0
+
+With ``d/dt = Omega d/dpsi`` and the state ``x = [q, dq/dpsi]`` (the generalized
+coordinates in the order of ``GeneralizedStructure.labels``, bending ``B1, B2, ...`` then
+torsion ``T1, ...``, followed by their azimuth rates) this is ``x' = A(psi) x`` with::
+
+    A(psi) = [[0, I], [-M^-1 K(psi) / Omega^2, -M^-1 C(psi) / Omega]],   M = M_s + M_a
+
+periodic with period ``2 pi`` in ``psi``. Exponents of ``A`` are per unit azimuth, i.e. in
+units of ``Omega`` ("per rev" in the rotorcraft sense; multiply by ``Omega`` for rad/s).
+
+The imaginary parts of the Floquet exponents are resolved by the engine
+(:func:`floquet_blade.floquet`) with the dominant-harmonic rule: the periodic part of each
+Floquet mode has its largest harmonic at zero frequency. In hover this returns the
+constant-coefficient eigenvalues exactly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from .aero import AeroModel, reversed_flow_edges, resolve_case
+from .blade import Case
+from .errors import CaseError, InputError
+
+__all__ = ["build_system", "build_batch", "analyze", "BladeBatch", "BladeFloquetResult",
+           "mode_kind_shares"]
+
+TWO_PI = 2.0 * np.pi
+KINDS = ("bending", "torsion")
+
+
+def _structure(case: Case, structure):
+    if structure is not None:
+        return structure
+    from .structure import generalized
+
+    return generalized(case)
+
+
+# ---------------------------------------------------------------------------------------
+# A(psi) for one or many points sharing the structure and mu
+# ---------------------------------------------------------------------------------------
+class _Assembler:
+    """``A(psi)`` of ``P`` systems that share structure and ``mu`` (aero may differ)."""
+
+    def __init__(self, cases: Sequence[Case], structure, *, gauss_points: int | None = None):
+        base = cases[0]
+        self.cases = tuple(cases)
+        self.structure = structure
+        self.mu = base.mu
+        self.omega = base.rotor.omega
+        self.n = len(structure.kinds)
+        self.Ms = np.asarray(structure.M, dtype=float)
+        self.Cs = np.asarray(structure.C, dtype=float)
+        self.Ks = np.asarray(structure.K, dtype=float)
+        # group the points by their aerodynamic data apart from the elastic axis
+        groups: dict[Any, list[int]] = {}
+        for i, c in enumerate(cases):
+            key = dataclasses.replace(c.aero, kappa=None, x_ea=0.0)
+            groups.setdefault(key, []).append(i)
+        self.groups = []
+        for idx in groups.values():
+            model = AeroModel(cases[idx[0]], structure, gauss_points=gauss_points)
+            xs = np.array([cases[i].x_ea for i in idx])
+            pw = np.stack([np.ones_like(xs), xs, xs * xs], axis=1)          # (Pg, 3)
+            M = self.Ms + np.einsum("pk,kij->pij", pw, model.mass_poly())
+            try:
+                Minv = np.linalg.inv(M)
+            except np.linalg.LinAlgError:
+                raise CaseError("blade.x_theta", cases[idx[0]].blade.x_theta,
+                                "the blade's generalized mass matrix is singular "
+                                "(see fb.critical_eccentricity)") from None
+            self.groups.append((np.array(idx), model, pw, Minv))
+        self.edges = tuple(float(x) for x in reversed_flow_edges(base))
+        self._last: tuple[bytes, np.ndarray] | None = None
+
+    def __call__(self, psi: np.ndarray) -> np.ndarray:
+        psi = np.asarray(psi, dtype=float).ravel()
+        key = psi.tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1].copy()
+        n, Om = self.n, self.omega
+        out = np.zeros((len(self.cases), psi.size, 2 * n, 2 * n))
+        out[:, :, :n, n:] = np.eye(n)
+        for idx, model, pw, Minv in self.groups:
+            Cp, Kp = model.periodic_poly(self.mu, psi)
+            C = self.Cs + np.einsum("pk,kmij->pmij", pw, Cp)
+            K = self.Ks + np.einsum("pk,kmij->pmij", pw, Kp)
+            out[idx, :, n:, :n] = -np.einsum("pij,pmjk->pmik", Minv, K) / Om ** 2
+            out[idx, :, n:, n:] = -np.einsum("pij,pmjk->pmik", Minv, C) / Om
+        self._last = (key, out)
+        return out.copy()
+
+
+def build_system(case: Case, mu: float | None = None, kappa: float | None = None, *,
+                 structure=None, gauss_points: int | None = None):
+    """The blade's periodic system ``x' = A(psi) x`` (period ``2 pi``), ``x = [q, dq/dpsi]``.
+
+    Parameters
+    ----------
+    case : Case
+        The blade case (its model settings choose elements, modes, basis, formulation).
+    mu, kappa : float, optional
+        Overrides of the case's advance ratio and ``kappa``, validated like the case file.
+    structure : GeneralizedStructure-like, optional
+        Default ``fb.generalized(case)``.
+    gauss_points : int, optional
+        Spanwise Gauss points per interval of the aerodynamic integrals.
+
+    Returns
+    -------
+    PeriodicSystem
+        Vectorized over ``psi``; its ``edges`` are the reversed-flow edge azimuths. The
+        first ``n`` states are the generalized coordinates in the order of
+        ``structure.labels``, the next ``n`` their derivatives with respect to ``psi``.
+
+    Examples
+    --------
+    A rigid flap in hover without reversed flow: ``A = [[0, 1], [-1, -gamma/8]]``.
+
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> from floquet_blade.blade import Case, Rotor, BladeProperties, Aero
+    >>> case = Case(name="flap", rotor=Rotor(radius=2.0, hinge_offset=0.0, omega=10.0),
+    ...             blade=BladeProperties(mass=3.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.1),
+    ...             aero=Aero(rho=1.0, lift_slope=6.0, kappa=0.5, noncirculatory=False))
+    >>> I_b = 3.0 * 2.0**3 / 3
+    >>> flap = SimpleNamespace(M=[[I_b]], C=[[0.0]], K=[[I_b * 100.0]], kinds=("bending",),
+    ...                        labels=("B1",),
+    ...                        shapes=lambda r: (r[None], np.ones((1, r.size)), 0 * r[None]))
+    >>> sys = build_system(case, mu=0.0, structure=flap)
+    >>> sys(0.0)                          # gamma = rho a c R^4 / I_b = 1.2
+    array([[ 0.  ,  1.  ],
+           [-1.  , -0.15]])
+    """
+    case = resolve_case(case, mu=mu, kappa=kappa)
+    structure = _structure(case, structure)
+    asm = _Assembler([case], structure, gauss_points=gauss_points)
+    return _system(asm, case)
+
+
+def _system(asm: _Assembler, case: Case):
+    from .periodic import PeriodicSystem
+
+    def A(psi):
+        scalar = np.ndim(psi) == 0
+        a = asm(np.atleast_1d(psi))[0]
+        return a[0] if scalar else a
+
+    return PeriodicSystem(A, TWO_PI, vectorized=True, edges=asm.edges, name=case.name)
+
+
+# ---------------------------------------------------------------------------------------
+# batches for sweeps
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class BladeBatch:
+    """``P`` blade systems sampled together, for :func:`floquet_blade.floquet_batch`.
+
+    Unpacks as ``A_batch, n, edges`` (the contract of ``docs/development.md``).
+
+    Attributes
+    ----------
+    A_batch : callable
+        ``A_batch(psi: (m,)) -> (P, m, n, n)``.
+    n : int
+        States per system (``2 x`` generalized coordinates).
+    edges : tuple of float
+        Reversed-flow edge azimuths (common: the points share ``mu``).
+    kinds, labels : tuple of str
+        Of the generalized coordinates (the states are ``[q, dq/dpsi]``).
+    period : float
+        ``2 pi``.
+    cases : tuple of Case
+        The case of each point.
+    points : tuple of dict
+        The points as given.
+    steps : int or None
+        Step count to use with :meth:`floquet` (``None``: automatic).
+    omega : float
+        Rotor speed (rad/s).
+    """
+
+    A_batch: Callable[[np.ndarray], np.ndarray]
+    n: int
+    edges: tuple[float, ...]
+    kinds: tuple[str, ...]
+    labels: tuple[str, ...]
+    period: float
+    cases: tuple[Case, ...]
+    points: tuple[dict, ...]
+    steps: int | None
+    omega: float
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter((self.A_batch, self.n, self.edges))
+
+    def __len__(self) -> int:
+        return len(self.cases)
+
+    def floquet(self, method: str = "magnus4", **options: Any) -> list:
+        """Floquet results of every point (``fb.floquet_batch``)."""
+        from .floquet import floquet_batch
+
+        options.setdefault("steps", self.steps)
+        return floquet_batch(self.A_batch, self.period, n=self.n, method=method,
+                             edges=self.edges, **options)
+
+
+_STRUCTURAL_TABLES = ("rotor", "blade", "model")
+
+
+def build_batch(case: Case, points: Sequence[Mapping[str, Any]], *, steps: int | None = None,
+                structure=None, gauss_points: int | None = None) -> BladeBatch:
+    """Blade systems for a list of parameter points sharing structure and ``mu``.
+
+    Parameters
+    ----------
+    case : Case
+        The base case.
+    points : sequence of dict
+        Case parameters per point (``{"kappa": 0.45}``, ``{"mu": 0.3, "kappa": 0.5}``,
+        ``{"rho": 1.0}``...). All points must give the same structure (``[rotor]``,
+        ``[blade]``, ``[model]``) and the same ``mu``; the structure and the spanwise shape
+        sampling are done once, and points differing only in ``kappa``/``x_ea`` share one
+        aerodynamic quadrature.
+    steps : int, optional
+        Step count used by :meth:`BladeBatch.floquet`.
+    structure : GeneralizedStructure-like, optional
+        Default ``fb.generalized(case)`` (of the first point).
+    gauss_points : int, optional
+        Spanwise Gauss points per interval.
+
+    Returns
+    -------
+    BladeBatch
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> from floquet_blade.blade import Case, Rotor, BladeProperties, Aero
+    >>> case = Case(name="flap", rotor=Rotor(radius=2.0, hinge_offset=0.0, omega=10.0),
+    ...             blade=BladeProperties(mass=3.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.1),
+    ...             aero=Aero(rho=1.0, lift_slope=6.0, kappa=0.5, noncirculatory=False))
+    >>> flap = SimpleNamespace(M=[[8.0]], C=[[0.0]], K=[[800.0]], kinds=("bending",),
+    ...                        labels=("B1",),
+    ...                        shapes=lambda r: (r[None], np.ones((1, r.size)), 0 * r[None]))
+    >>> batch = build_batch(case, [{"mu": 0.3, "rho": 1.0}, {"mu": 0.3, "rho": 0.5}],
+    ...                     structure=flap)
+    >>> A_batch, n, edges = batch
+    >>> A_batch(np.array([0.0, 1.0])).shape, n
+    ((2, 2, 2, 2), 2)
+    """
+    if isinstance(points, Mapping) or not isinstance(points, Sequence) or len(points) == 0:
+        raise InputError("points", points, "a non-empty list of dicts of case parameters")
+    cases = []
+    for k, p in enumerate(points):
+        if not isinstance(p, Mapping):
+            raise InputError(f"points[{k}]", p, "a dict of case parameters, e.g. {'kappa': 0.5}")
+        cases.append(case.with_(**dict(p)) if p else case)
+    first = cases[0]
+    for k, c in enumerate(cases[1:], start=1):
+        for t in _STRUCTURAL_TABLES:
+            if getattr(c, t) != getattr(first, t):
+                raise InputError(f"points[{k}]", dict(points[k]),
+                                 f"every point must share the structure: [{t}] differs from "
+                                 f"points[0]; group points by structure (see sweep.py)")
+        if c.mu != first.mu:
+            raise InputError(f"points[{k}]", dict(points[k]),
+                             f"every point must share mu (points[0] has mu = {first.mu})")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer))
+                              or steps < 1):
+        raise InputError("steps", steps, "a positive integer or None")
+    structure = _structure(first, structure)
+    asm = _Assembler(cases, structure, gauss_points=gauss_points)
+    return BladeBatch(A_batch=asm, n=2 * asm.n, edges=asm.edges,
+                      kinds=tuple(structure.kinds), labels=tuple(structure.labels),
+                      period=TWO_PI, cases=tuple(cases), points=tuple(dict(p) for p in points),
+                      steps=steps, omega=first.rotor.omega)
+
+
+# ---------------------------------------------------------------------------------------
+# analysis
+# ---------------------------------------------------------------------------------------
+def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K: np.ndarray,
+                     omega: float) -> np.ndarray:
+    """Energy share of bending and torsion in state vectors ``x = [q, dq/dpsi]``.
+
+    The share of coordinate ``i`` is ``|K_ii| |q_i|^2 + Omega^2 M_ii |dq_i/dpsi|^2`` (its
+    structural potential plus kinetic energy scale), summed per kind and normalised.
+
+    Parameters
+    ----------
+    vectors : ndarray ``(..., 2n)``
+        State vectors (complex allowed).
+    kinds : sequence of str
+        Kind per generalized coordinate.
+    M, K : ndarray ``(n, n)``
+        Structural generalized mass and stiffness (physical time).
+    omega : float
+        Rotor speed (rad/s).
+
+    Returns
+    -------
+    ndarray ``(..., 2)``: (bending, torsion) shares summing to 1.
+
+    Examples
+    --------
+    >>> mode_kind_shares(np.array([1.0, 0.0, 0.0, 0.0]), ("bending", "torsion"),
+    ...                  np.eye(2), np.eye(2), 1.0)
+    array([1., 0.])
+    """
+    v = np.asarray(vectors)
+    n = len(kinds)
+    q, qd = v[..., :n], v[..., n:2 * n]
+    Kd = np.abs(np.diag(np.asarray(K, float)))
+    Md = np.abs(np.diag(np.asarray(M, float)))
+    e = Kd * np.abs(q) ** 2 + omega ** 2 * Md * np.abs(qd) ** 2
+    kinds = np.asarray(kinds)
+    out = np.stack([e[..., kinds == k].sum(axis=-1) for k in KINDS], axis=-1)
+    tot = out.sum(axis=-1, keepdims=True)
+    return out / np.where(tot > 0, tot, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class BladeFloquetResult:
+    """Floquet stability of a blade in forward flight, with the frozen-azimuth roots.
+
+    Attributes
+    ----------
+    case : Case
+        The analysed case (``mu`` and ``kappa`` applied).
+    floquet : FloquetResult
+        The engine's result (monodromy [Q], checks, Floquet modes).
+    system : PeriodicSystem
+        ``x' = A(psi) x``, ``x = [q, dq/dpsi]``.
+    labels, kinds : tuple of str
+        The generalized coordinates.
+    omega : float
+        Rotor speed (rad/s).
+    kind_shares : ndarray ``(2n, 2)``
+        Energy share (bending, torsion) of each Floquet mode, averaged over the revolution.
+    frozen_psi : ndarray ``(m,)``
+        Azimuths of the frozen-azimuth analysis (rad).
+    frozen_roots : ndarray ``(m, 2n)``
+        Eigenvalues of ``A(psi)`` at each frozen azimuth, per rev (sorted by imaginary part).
+    frozen_kinds : ndarray ``(m, 2n, 2)``
+        Energy shares (bending, torsion) of each frozen root's eigenvector.
+    """
+
+    case: Case
+    floquet: Any
+    system: Any = field(repr=False)
+    labels: tuple[str, ...]
+    kinds: tuple[str, ...]
+    omega: float
+    kind_shares: np.ndarray
+    frozen_psi: np.ndarray
+    frozen_roots: np.ndarray
+    frozen_kinds: np.ndarray
+
+    # -- the Floquet spectrum ------------------------------------------------------------
+    @property
+    def mu(self) -> float:
+        return self.case.mu
+
+    @property
+    def kappa(self) -> float:
+        return self.case.kappa
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        """Eigenvalues of [Q], largest magnitude first."""
+        return self.floquet.multipliers
+
+    @property
+    def exponents(self) -> np.ndarray:
+        """Floquet exponents per rev (units of ``Omega``), imaginary part resolved."""
+        return self.floquet.exponents
+
+    @property
+    def exponents_rad_s(self) -> np.ndarray:
+        """Floquet exponents in rad/s."""
+        return self.floquet.exponents * self.omega
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """``zeta = -Re s / |s|`` of each exponent (positive = damped)."""
+        s = self.exponents
+        mag = np.abs(s)
+        return np.where(mag > 0, -s.real / np.where(mag > 0, mag, 1.0), 0.0)
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """``|Im s|`` per rev (the resolved frequency of each mode)."""
+        return np.abs(self.exponents.imag)
+
+    @property
+    def frequency_rad_s(self) -> np.ndarray:
+        """``|Im s|`` in rad/s."""
+        return self.frequency * self.omega
+
+    @property
+    def mode_kind(self) -> tuple[str, ...]:
+        """``"bending"`` or ``"torsion"``: the kind holding most of each mode's energy."""
+        return tuple(KINDS[int(k)] for k in np.argmax(self.kind_shares, axis=1))
+
+    @property
+    def spectral_radius(self) -> float:
+        return self.floquet.spectral_radius
+
+    @property
+    def is_stable(self) -> bool:
+        return self.floquet.is_stable
+
+    @property
+    def status(self) -> int:
+        return self.floquet.status
+
+    @property
+    def message(self) -> str:
+        return self.floquet.message
+
+    # -- frozen roots beside each exponent -------------------------------------------------
+    def frozen_nearest(self) -> np.ndarray:
+        """For each Floquet exponent, the frozen root nearest to it at every azimuth, ``(2n, m)``."""
+        s = self.exponents
+        d = np.abs(self.frozen_roots[None, :, :] - s[:, None, None])
+        j = np.argmin(d, axis=2)
+        return np.take_along_axis(self.frozen_roots[None].repeat(s.size, 0), j[..., None],
+                                  axis=2)[..., 0]
+
+    def table(self) -> str:
+        """A text table: multipliers, exponents, damping, frequency, kind, frozen min/max."""
+        fz = self.frozen_nearest()
+        lines = [
+            f"{self.case.name}: Floquet analysis, mu = {self.mu:g}, kappa = {self.kappa:g} "
+            f"(x_ea = {self.case.x_ea:g}), Omega = {self.omega:g} rad/s",
+            f"spectral radius {self.spectral_radius:.6g} -> "
+            f"{'stable' if self.is_stable else 'UNSTABLE'}; status {self.status}"
+            + (f" ({self.message})" if self.message else ""),
+            "states x = [q, dq/dpsi], q = " + ", ".join(self.labels),
+            "",
+            f"{'#':>2} {'multiplier':>24} {'|lam|':>9} {'s (per rev)':>24} {'s (rad/s)':>24} "
+            f"{'zeta':>8} {'freq/rev':>9} {'freq rad/s':>10} {'kind':>8} {'share':>5} "
+            f"{'frozen Re min..max (per rev)':>29} {'frozen Im min..max':>21}",
+        ]
+        for k, lam in enumerate(self.multipliers):
+            s, srad = self.exponents[k], self.exponents_rad_s[k]
+            share = float(np.max(self.kind_shares[k]))
+            lines.append(
+                f"{k:>2} {lam.real:>11.6f}{lam.imag:>+12.6f}j {abs(lam):>9.6f} "
+                f"{s.real:>11.5f}{s.imag:>+12.5f}j {srad.real:>11.4f}{srad.imag:>+12.4f}j "
+                f"{self.damping_ratio[k]:>8.4f} {self.frequency[k]:>9.4f} "
+                f"{self.frequency_rad_s[k]:>10.3f} {self.mode_kind[k]:>8} {share:>5.2f} "
+                f"{fz[k].real.min():>14.4f}..{fz[k].real.max():<13.4f} "
+                f"{fz[k].imag.min():>10.4f}..{fz[k].imag.max():<9.4f}")
+        worst = self.frozen_roots.real.max(axis=1)
+        i = int(np.argmax(worst))
+        lines += ["", f"frozen azimuth: largest real part {worst[i]:.5f} per rev at psi = "
+                  f"{np.degrees(self.frozen_psi[i]):.1f} deg "
+                  f"({'some azimuths look unstable' if worst[i] > 0 else 'all azimuths stable'}"
+                  f"; frozen roots are not a stability test, the multipliers are)"]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.table()
+
+    def plot(self):
+        """Multipliers on the unit circle and the frozen roots versus azimuth (JA Figs. 11-19).
+
+        Frozen roots are coloured by their dominant kind (bending blue, torsion red); the
+        Floquet exponents are drawn as dashed lines at their resolved values.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(12.0, 6.5))
+        gs = fig.add_gridspec(2, 2, width_ratios=(1.0, 1.6))
+        ax0 = fig.add_subplot(gs[:, 0])
+        th = np.linspace(0, TWO_PI, 361)
+        ax0.plot(np.cos(th), np.sin(th), color="0.5", lw=0.8)
+        colors = {"bending": "tab:blue", "torsion": "tab:red"}
+        lam = self.multipliers
+        for k in range(lam.size):
+            ax0.plot(lam[k].real, lam[k].imag, "x" if self.mode_kind[k] == "bending" else "o",
+                     color=colors[self.mode_kind[k]], ms=8, mfc="none")
+        for kind, c in colors.items():
+            ax0.plot([], [], "x" if kind == "bending" else "o", color=c, mfc="none", label=kind)
+        ax0.set_aspect("equal")
+        lim = max(1.1, 1.05 * float(np.max(np.abs(lam))))
+        ax0.set_xlim(-lim, lim)
+        ax0.set_ylim(-lim, lim)
+        ax0.axhline(0, color="0.8", lw=0.5)
+        ax0.axvline(0, color="0.8", lw=0.5)
+        ax0.set_xlabel("Re lambda")
+        ax0.set_ylabel("Im lambda")
+        ax0.legend(fontsize=8, loc="upper right")
+        ax0.set_title(f"Floquet multipliers, |lambda|max = {self.spectral_radius:.4f}")
+        ax1 = fig.add_subplot(gs[0, 1])
+        ax2 = fig.add_subplot(gs[1, 1], sharex=ax1)
+        deg = np.degrees(self.frozen_psi)
+        kind_idx = np.argmax(self.frozen_kinds, axis=-1)
+        up = self.frozen_roots.imag >= 0
+        for j, kind in enumerate(KINDS):
+            sel = (kind_idx == j) & up
+            psi_rep = np.broadcast_to(deg[:, None], sel.shape)
+            ax1.plot(psi_rep[sel], self.frozen_roots.imag[sel], ".", ms=3, color=colors[kind])
+            ax2.plot(psi_rep[sel], self.frozen_roots.real[sel], ".", ms=3, color=colors[kind],
+                     label=f"frozen, {kind}")
+        for k, s in enumerate(self.exponents):
+            if s.imag >= 0:
+                c = colors[self.mode_kind[k]]
+                ax1.axhline(s.imag, color=c, ls="--", lw=0.8)
+                ax2.axhline(s.real, color=c, ls="--", lw=0.8)
+        ax2.plot([], [], "k--", lw=0.8, label="Floquet exponent")
+        ax2.axhline(0.0, color="0.4", lw=0.6)
+        ax1.set_ylabel("frequency Im s (per rev)")
+        ax2.set_ylabel("real part Re s (per rev)")
+        ax2.set_xlabel("azimuth psi (deg)")
+        ax2.set_xticks(np.arange(0, 361, 90))
+        ax2.legend(fontsize=8)
+        for ax in (ax1, ax2):
+            ax.grid(True, alpha=0.3)
+        fig.suptitle(f"{self.case.name}: mu = {self.mu:g}, kappa = {self.kappa:g}, "
+                     f"x_theta = {np.max(self.case.blade.x_theta):g} m")
+        fig.tight_layout()
+        return fig
+
+
+def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
+            structure=None, frozen_points: int = 145, method: str = "magnus4",
+            steps: int | None = None, gauss_points: int | None = None,
+            **floquet_options: Any) -> BladeFloquetResult:
+    """Floquet stability of the blade, with the frozen-azimuth roots beside it.
+
+    Parameters
+    ----------
+    case : Case
+        The blade case.
+    mu, kappa : float, optional
+        Overrides, validated like the case file.
+    structure : GeneralizedStructure-like, optional
+        Default ``fb.generalized(case)``.
+    frozen_points : int
+        Azimuths of the frozen-azimuth roots over one revolution.
+    method, steps, **floquet_options
+        Passed to :func:`floquet_blade.floquet`.
+    gauss_points : int, optional
+        Spanwise Gauss points per interval.
+
+    Returns
+    -------
+    BladeFloquetResult
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from types import SimpleNamespace
+    >>> from floquet_blade.blade import Case, Rotor, BladeProperties, Aero
+    >>> case = Case(name="flap", rotor=Rotor(radius=2.0, hinge_offset=0.0, omega=10.0),
+    ...             blade=BladeProperties(mass=3.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.1),
+    ...             aero=Aero(rho=1.0, lift_slope=6.0, kappa=0.5, noncirculatory=False,
+    ...                       reversed_flow=False))
+    >>> flap = SimpleNamespace(M=[[8.0]], C=[[0.0]], K=[[800.0]], kinds=("bending",),
+    ...                        labels=("B1",),
+    ...                        shapes=lambda r: (r[None], np.ones((1, r.size)), 0 * r[None]))
+    >>> res = analyze(case, mu=0.3, structure=flap)
+    >>> round(float(res.exponents.real.sum()), 8)          # Liouville: -gamma/8, gamma = 1.2
+    -0.15
+    """
+    if isinstance(frozen_points, bool) or not isinstance(frozen_points, (int, np.integer)) \
+            or frozen_points < 2:
+        raise InputError("frozen_points", frozen_points, "an integer >= 2")
+    from .floquet import floquet
+
+    case = resolve_case(case, mu=mu, kappa=kappa)
+    structure = _structure(case, structure)
+    asm = _Assembler([case], structure, gauss_points=gauss_points)
+    sys = _system(asm, case)
+    res = floquet(sys, method=method, steps=steps, **floquet_options)
+    n = asm.n
+    kinds = tuple(structure.kinds)
+    shares = None
+    try:
+        modes = res.modes()
+        p = np.asarray(modes.periodic)                  # (k, m, 2n)
+        shares = mode_kind_shares(p, kinds, asm.Ms, asm.Ks, asm.omega).mean(axis=1)
+    except Exception:                                   # no stored factors (e.g. scipy)
+        shares = None
+    if shares is None or shares.shape[0] != 2 * n:
+        V = res.eigenvectors
+        if V is None:
+            w, V = np.linalg.eig(res.monodromy)
+            order = [int(np.argmin(np.abs(w - lam))) for lam in res.multipliers]
+            V = V[:, order]
+        shares = mode_kind_shares(np.asarray(V).T, kinds, asm.Ms, asm.Ks, asm.omega)
+    psi = np.linspace(0.0, TWO_PI, int(frozen_points))
+    A = asm(psi)[0]
+    w, V = np.linalg.eig(A)
+    order = np.argsort(w.imag + 1e-9 * w.real, axis=1)
+    w = np.take_along_axis(w, order, axis=1)
+    V = np.take_along_axis(V, order[:, None, :], axis=2)
+    fk = mode_kind_shares(np.swapaxes(V, 1, 2), kinds, asm.Ms, asm.Ks, asm.omega)
+    return BladeFloquetResult(case=case, floquet=res, system=sys,
+                              labels=tuple(structure.labels), kinds=kinds, omega=asm.omega,
+                              kind_shares=np.asarray(shares), frozen_psi=psi, frozen_roots=w,
+                              frozen_kinds=fk)
