@@ -32,6 +32,7 @@ The seeds' names for the first bending (``X``) and first torsion (``Y``) coordin
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Protocol, Sequence
@@ -223,9 +224,14 @@ def _stations(case: Case, a: float, b: float) -> np.ndarray:
     return np.unique(np.asarray(pts, dtype=float))
 
 
+@functools.lru_cache(maxsize=16)
+def _leggauss(points: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(points)
+
+
 def _gauss_on(breaks: np.ndarray, points: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre nodes and weights on each interval of ``breaks`` (last axis)."""
-    xg, wg = np.polynomial.legendre.leggauss(points)
+    xg, wg = _leggauss(points)
     a = breaks[..., :-1, None]
     h = np.diff(breaks, axis=-1)[..., None]
     r = a + 0.5 * h * (xg + 1.0)

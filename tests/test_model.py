@@ -1,0 +1,235 @@
+"""The blade's periodic system and its Floquet analysis against independent truths.
+
+Truths: the analytic rigid-flap equation of MODEL.md section 4 integrated directly with
+scipy's DOP853 (rtol 1e-12); Liouville's formula (sum of the real parts of the exponents
+= mean trace of A = -gamma/8 per rev for the rigid flap without reversed flow); the
+constant-coefficient eigenvalues in hover; the time-domain response (fb.simulate); and
+self-convergence with steps, elements, modes and quadrature.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import floquet_blade as fb
+from floquet_blade.aero import lock_number
+from floquet_blade.blade import Aero, BladeProperties, Case, ModelSettings, Rotor
+from floquet_blade.errors import CaseError, InputError
+from floquet_blade.model import analyze, build_batch, build_system, mode_kind_shares
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+R, OMEGA, CHORD, MASS = 8.534, 23.1, 0.4167, 9.23
+
+
+@dataclass(frozen=True)
+class RigidFlap:
+    """Rigid flap hinged on the axis: ``h = r``, ``M = I_b``, ``K = I_b Omega^2``."""
+
+    I_b: float
+    omega: float
+    kinds = ("bending",)
+    labels = ("B1",)
+
+    @property
+    def M(self):
+        return np.array([[self.I_b]])
+
+    @property
+    def C(self):
+        return np.zeros((1, 1))
+
+    @property
+    def K(self):
+        return np.array([[self.I_b * self.omega ** 2]])
+
+    def shapes(self, r):
+        r = np.asarray(r, float)
+        return r[None], np.ones((1, r.size)), np.zeros((1, r.size))
+
+
+def rigid_case(mu=0.3, reversed_flow=False):
+    return Case(
+        name="rigid",
+        rotor=Rotor(radius=R, hinge_offset=0.0, omega=OMEGA),
+        blade=BladeProperties(mass=MASS, EI=1e8, GJ=1e5, I_theta=0.12, chord=CHORD),
+        aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5, reversed_flow=reversed_flow,
+                  noncirculatory=False),
+        flight=fb.Flight(mu=mu),
+        model=ModelSettings(elements=4, bending_modes=1, torsion_modes=0),
+    )
+
+
+RIGID = RigidFlap(MASS * R ** 3 / 3, OMEGA)
+
+
+def analytic_flap_A(psi, gamma, mu):
+    c = gamma / 8 * (1 + 4 / 3 * mu * math.sin(psi))
+    k = 1 + gamma / 8 * (4 / 3 * mu * math.cos(psi) + mu ** 2 * math.sin(2 * psi))
+    return np.array([[0.0, 1.0], [-k, -c]])
+
+
+def direct_monodromy(Afun, n):
+    sol = solve_ivp(lambda t, y: (Afun(t) @ y.reshape(n, n)).ravel(), (0.0, 2 * np.pi),
+                    np.eye(n).ravel(), method="DOP853", rtol=1e-12, atol=1e-14)
+    return sol.y[:, -1].reshape(n, n)
+
+
+@pytest.fixture(scope="module")
+def uniform():
+    return fb.load_case(CASES / "uniform.toml")
+
+
+# ---------------------------------------------------------------------------------------
+# rigid flap
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("mu", [0.0, 0.4, 1.2])
+def test_rigid_flap_system_and_multipliers(mu):
+    case = rigid_case(mu)
+    gamma = lock_number(case)
+    sys = build_system(case, structure=RIGID)
+    psi = np.linspace(0, 2 * np.pi, 17)
+    for p, a in zip(psi, sys(psi)):
+        np.testing.assert_allclose(a, analytic_flap_A(p, gamma, mu), rtol=1e-12, atol=1e-12)
+    res = analyze(case, structure=RIGID)
+    Q = direct_monodromy(lambda t: analytic_flap_A(t, gamma, mu), 2)
+    want = np.linalg.eigvals(Q)
+    got = res.multipliers
+    for lam in want:
+        assert np.min(np.abs(got - lam)) < 1e-8 * max(1.0, abs(lam))
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3, 0.9, 1.7])
+def test_liouville_rigid_flap_sum_of_exponents(mu):
+    """Rigid flap, reversed_flow=False, e = 0, no cutout: sum Re s = -gamma/8 per rev."""
+    case = rigid_case(mu)
+    res = analyze(case, structure=RIGID)
+    assert res.exponents.real.sum() == pytest.approx(-lock_number(case) / 8, rel=1e-10)
+
+
+def test_liouville_finite_element_rigid_flap():
+    """The bundled rigid_flap case (FE blade with EI = 1e8) satisfies Liouville too."""
+    case = fb.load_case(CASES / "rigid_flap.toml")
+    gamma = lock_number(case)
+    for mu in (0.2, 0.8):
+        res = analyze(case, mu=mu)
+        assert res.exponents.real.sum() == pytest.approx(-gamma / 8, rel=1e-8)
+
+
+# ---------------------------------------------------------------------------------------
+# hover, time domain
+# ---------------------------------------------------------------------------------------
+def test_hover_is_constant_coefficient(uniform):
+    case = uniform.with_(mu=0.0, kappa=0.45)
+    sys = build_system(case)
+    A = sys(np.linspace(0, 2 * np.pi, 9))
+    np.testing.assert_allclose(A, np.broadcast_to(A[0], A.shape), rtol=1e-13, atol=1e-12)
+    res = analyze(case)
+    eig = np.linalg.eigvals(A[0])
+    for s in eig:        # the resolved exponents are the eigenvalues themselves
+        assert np.min(np.abs(res.exponents - s)) < 1e-8 * abs(s)
+    for lam in np.exp(2 * np.pi * eig):
+        assert np.min(np.abs(res.multipliers - lam)) < 1e-9
+    assert res.mode_kind.count("torsion") == 2 and res.mode_kind.count("bending") == 4
+
+
+def test_time_domain_growth_matches_spectral_radius(uniform):
+    case = uniform.with_(mu=0.3, kappa=0.4, bending_modes=1, torsion_modes=1, elements=6)
+    res = analyze(case)
+    sim = fb.simulate(res.system, np.ones(res.system.n), periods=6)
+    assert sim.growth_per_period == pytest.approx(res.spectral_radius, rel=2e-3)
+
+
+# ---------------------------------------------------------------------------------------
+# convergence
+# ---------------------------------------------------------------------------------------
+def _match_err(a, b):
+    return max(np.min(np.abs(b - x)) / max(abs(x), 1e-12) for x in a)
+
+
+def test_convergence_with_steps(uniform):
+    case = uniform.with_(mu=0.45, kappa=0.45)
+    lam = [analyze(case, steps=n, refine=False, warn=False).multipliers for n in (200, 400, 800)]
+    e1, e2 = _match_err(lam[0], lam[2]), _match_err(lam[1], lam[2])
+    assert e2 < e1 / 8            # 4th-order Magnus: halving h cuts the error ~16x
+    assert e2 < 1e-6
+
+
+def test_convergence_with_elements_and_quadrature(uniform):
+    case = uniform.with_(mu=0.3, kappa=0.45)
+    rho = [analyze(case.with_(elements=ne)).spectral_radius for ne in (5, 10, 20)]
+    assert abs(rho[1] - rho[2]) < abs(rho[0] - rho[2])
+    assert abs(rho[1] - rho[2]) < 1e-3 * rho[2]
+    a = analyze(case).multipliers
+    b = analyze(case, gauss_points=8).multipliers
+    assert _match_err(a, b) < 1e-8
+
+
+def test_convergence_with_modes(uniform):
+    """The least damped multiplier settles as bending modes are added."""
+    case = uniform.with_(mu=0.3, kappa=0.45)
+    rho = [analyze(case.with_(bending_modes=nb)).spectral_radius for nb in (1, 2, 3)]
+    assert abs(rho[2] - rho[1]) < abs(rho[2] - rho[0])
+
+
+# ---------------------------------------------------------------------------------------
+# batches, results, errors
+# ---------------------------------------------------------------------------------------
+def test_batch_equals_single_points(uniform):
+    case = uniform.with_(mu=0.35)
+    pts = [{"kappa": k} for k in (0.4, 0.5, 0.6)] + [{"kappa": 0.5, "rho": 1.0}]
+    batch = build_batch(case, pts, steps=600)
+    A_batch, n, edges = batch
+    assert n == 6 and edges == build_system(case).edges and len(batch) == 4
+    results = batch.floquet(refine=False)
+    for p, r in zip(pts, results):
+        single = analyze(case.with_(**p), steps=600, refine=False, warn=False)
+        np.testing.assert_allclose(np.sort_complex(r.multipliers),
+                                   np.sort_complex(single.multipliers), rtol=1e-10, atol=1e-13)
+
+
+def test_batch_rejects_points_with_other_structure_or_mu(uniform):
+    with pytest.raises(InputError) as err:
+        build_batch(uniform, [{"kappa": 0.5}, {"x_theta": 0.02}])
+    assert err.value.field == "points[1]"
+    with pytest.raises(InputError):
+        build_batch(uniform, [{"mu": 0.2}, {"mu": 0.3}])
+    with pytest.raises(InputError):
+        build_batch(uniform, [])
+
+
+def test_result_table_plot_and_units(uniform):
+    res = analyze(uniform, mu=0.3, kappa=0.5)
+    np.testing.assert_allclose(res.exponents_rad_s, res.exponents * uniform.rotor.omega)
+    np.testing.assert_allclose(np.abs(res.multipliers), np.exp(2 * np.pi * res.exponents.real),
+                               rtol=1e-9)
+    assert np.all(res.damping_ratio > 0) and res.is_stable
+    assert res.frozen_roots.shape == (145, 6)
+    text = res.table()
+    assert "B1, B2, T1" in text and "torsion" in text and "stable" in text
+    fig = res.plot()
+    assert isinstance(fig, matplotlib.figure.Figure)
+
+
+def test_mode_kind_shares_of_pure_coordinates():
+    kinds = ("bending", "torsion")
+    v = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 2.0], [1.0, 1.0, 0.0, 0.0]])
+    np.testing.assert_allclose(mode_kind_shares(v, kinds, np.eye(2), np.diag([1.0, 3.0]), 1.0),
+                               [[1, 0], [0, 1], [0.25, 0.75]])
+
+
+@pytest.mark.parametrize("kw,field", [(dict(mu=-0.2), "flight.mu"), (dict(kappa=0.9),
+                                                                        "aero.kappa")])
+def test_bad_overrides(uniform, kw, field):
+    with pytest.raises(CaseError) as err:
+        build_system(uniform, **kw)
+    assert err.value.field == field
