@@ -54,6 +54,7 @@ OPTION_NAMES = ("executor", "out", "resume", "batch_size", "progress", "method",
                 "retries", "frozen_samples", "workers", "max_pending")
 
 _STRUCTURAL_TABLES = ("rotor", "blade", "model")  # a change here rebuilds the structure
+_SHARED_TABLES = _STRUCTURAL_TABLES + ("flight",)  # one build_batch shares these (and mu)
 _FLOAT_FIELDS = ("spectral_radius", "max_real_exponent", "frequency", "torsion_share",
                  "frozen_max_real")
 _STR_FIELDS = ("kind", "status", "error")
@@ -225,7 +226,8 @@ def _spec_inputs(spec: _Spec) -> dict[str, Any]:
         target = {"callable": _callable_id(spec.target)}
     return {
         **target,
-        "axes": {n: [_scalar(x) for x in v] for n, v in zip(spec.names, spec.values)},
+        # a list of [name, values]: the order of the axes is the layout of the grid
+        "axes": [[n, [_scalar(x) for x in v]] for n, v in zip(spec.names, spec.values)],
         "options": {"method": spec.method, "steps": spec.steps,
                     "frozen_samples": spec.frozen_samples},
     }
@@ -253,7 +255,7 @@ def _error_text(exc: BaseException) -> str:
 
 
 def _group_key(spec: _Spec, point: Mapping[str, Any]) -> tuple:
-    """Points with equal keys share the structure and are built in one ``build_batch``."""
+    """Points with equal keys share structure and ``mu``: one ``build_batch`` builds them."""
     if not spec.is_case:
         return ()
     from .blade import Case
@@ -261,30 +263,31 @@ def _group_key(spec: _Spec, point: Mapping[str, Any]) -> tuple:
     out = []
     for name in spec.names:
         table, _ = Case.owner(name)
-        if table in _STRUCTURAL_TABLES or table is None:
+        if table in _SHARED_TABLES or table is None:
             out.append((name, point[name]))
     return tuple(out)
 
 
 def _split(spec: _Spec, point: Mapping[str, Any]) -> tuple[dict, dict]:
-    """(structural, aero/flight) parts of a point of a case sweep."""
+    """(shared, per-point) parts of a point of a case sweep: structure and mu, the rest."""
     from .blade import Case
 
     s, a = {}, {}
     for k, v in point.items():
         table, _ = Case.owner(k)
-        (s if table in _STRUCTURAL_TABLES or table is None else a)[k] = v
+        (s if table in _SHARED_TABLES or table is None else a)[k] = v
     return s, a
 
 
 class _System:
     """What one evaluation group needs: ``A_batch``, ``n``, ``period``, ``edges``, ``kinds``."""
 
-    def __init__(self, A_batch, n, period, edges=(), kinds=None, single=None):
+    def __init__(self, A_batch, n, period, edges=(), kinds=None, single=None, weights=None):
         self.A_batch, self.n, self.period = A_batch, int(n), float(period)
         self.edges = tuple(edges or ())
         self.kinds = tuple(kinds) if kinds is not None else None
         self._single = single
+        self.weights = weights  # (M_s, K_s, Omega) of the structure, for the mode kind
 
     def single(self, i: int) -> "_System":
         """The system of member ``i`` alone (to isolate a failing point)."""
@@ -293,7 +296,7 @@ class _System:
 
         def A_one(t):
             return np.asarray(self.A_batch(t))[i: i + 1]
-        return _System(A_one, self.n, self.period, self.edges, self.kinds)
+        return _System(A_one, self.n, self.period, self.edges, self.kinds, weights=self.weights)
 
 
 def _case_group(case, points: list[dict], spec: _Spec) -> _System:
@@ -311,11 +314,15 @@ def _case_group(case, points: list[dict], spec: _Spec) -> _System:
     else:
         A_batch, n, edges = bb.A_batch, bb.n, getattr(bb, "edges", ())
         period, kinds = getattr(bb, "period", 2 * math.pi), getattr(bb, "kinds", None)
+    weights = None
+    if all(hasattr(A_batch, k) for k in ("Ms", "Ks", "omega")):
+        weights = (A_batch.Ms, A_batch.Ks, A_batch.omega)
+
     def single(i):
         return _case_group(case, [points[i]], spec) if len(points) > 1 else _System(
-            A_batch, n, period, edges, kinds)
+            A_batch, n, period, edges, kinds, weights=weights)
 
-    return _System(A_batch, n, period, edges, kinds, single=single)
+    return _System(A_batch, n, period, edges, kinds, single=single, weights=weights)
 
 
 def _generic_groups(spec: _Spec, points: list[dict], rec, local: list[int]):
@@ -347,7 +354,19 @@ def _generic_groups(spec: _Spec, points: list[dict], rec, local: list[int]):
     return out
 
 
-def _fill(rec, j: int, res, kinds, nmax: int) -> None:
+def _kind_share(v: np.ndarray, kinds: tuple[str, ...], weights) -> float:
+    """Torsion share of state vector ``v = [q, dq/dpsi]`` (as ``model.mode_kind_shares``)."""
+    if weights is not None:
+        from .model import mode_kind_shares
+
+        Ms, Ks, omega = weights
+        return float(mode_kind_shares(v, kinds, Ms, Ks, omega)[1])
+    e = np.abs(v[: len(kinds)]) ** 2
+    tors = np.array([kd == "torsion" for kd in kinds])
+    return float(e[tors].sum() / e.sum()) if e.sum() > 0 else math.nan
+
+
+def _fill(rec, j: int, res, kinds, nmax: int, weights=None) -> None:
     mult = np.asarray(res.multipliers, dtype=complex).ravel()
     expo = np.asarray(res.exponents, dtype=complex).ravel()
     rec["n"][j] = mult.size
@@ -363,12 +382,13 @@ def _fill(rec, j: int, res, kinds, nmax: int) -> None:
         rec["error"][j] = str(msg)
     if kinds is not None:
         try:
-            Q = np.asarray(res.monodromy)
-            w, V = np.linalg.eig(Q)
-            v = V[: len(kinds), int(np.argmax(np.abs(w)))]
-            e = np.abs(v) ** 2
-            tors = np.array([kd == "torsion" for kd in kinds])
-            share = float(e[tors].sum() / e.sum()) if e.sum() > 0 else math.nan
+            V = getattr(res, "eigenvectors", None)
+            if V is not None:  # columns in the order of res.multipliers
+                v = np.asarray(V)[:, k]
+            else:
+                w, V = np.linalg.eig(np.asarray(res.monodromy))
+                v = V[:, int(np.argmin(np.abs(w - mult[k])))]
+            share = _kind_share(v, kinds, weights)
             rec["torsion_share"][j] = share
             rec["kind"][j] = "torsion" if share > 0.5 else "bending"
         except Exception as exc:  # noqa: BLE001 - the multipliers are still valid
@@ -417,7 +437,7 @@ def _integrate(rec, js: list[int], system: _System, spec: _Spec, nmax: int) -> N
                 rec["status"][j] = "error"
     for j, res in pairs:
         try:
-            _fill(rec, j, res, system.kinds, nmax)
+            _fill(rec, j, res, system.kinds, nmax, system.weights)
         except Exception as exc:
             rec["error"][j] = _error_text(exc)
             rec["status"][j] = "error"
@@ -496,7 +516,7 @@ class _Store:
         entry = manifest.get(self.key, {})
         entry.update({
             "target": inputs.get("case", {}).get("name") if "case" in inputs else inputs.get("callable"),
-            "axes": {k: len(v) for k, v in inputs["axes"].items()},
+            "axes": [[k, len(v)] for k, v in inputs["axes"]],
             "last_started": time.strftime("%Y-%m-%dT%H:%M:%S"),
         })
         manifest[self.key] = entry
@@ -618,7 +638,7 @@ def _dask_pending(client) -> int:
 # the sweep
 # =========================================================================================
 def stability_map(target, executor=None, *, out: str | os.PathLike | None = None,
-                  resume: bool = True, batch_size: int = 64, progress: bool | None = None,
+                  resume: bool = True, batch_size: int = 128, progress: bool | None = None,
                   method: str | None = None, steps: int | None = None, retries: int = 2,
                   frozen_samples: int = 72, workers: int | None = None,
                   max_pending: int | None = None, **axes: Any) -> "MapResult":
@@ -1244,7 +1264,7 @@ class EccentricityCheck:
             bad = self.map.failed[i]
             if bad.any():
                 ax.plot(x[bad], np.ones(bad.sum()), "x", color=f"C{i}",
-                        label=f"{form}: no solution (singular mass)")
+                        label=f"{form}: point failed (see map.error)")
         ax.axhline(1.0, color="k", lw=1, label=r"$|\lambda| = 1$")
         styles = {"2-mode": ":", "n-mode": "-.", "FE": "--"}
         for name, xc in self.critical.items():

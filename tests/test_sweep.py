@@ -204,12 +204,16 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path):
     third = Counting()  # everything is there now: nothing recomputed
     again = fb.stability_map(third, **grid, out=tmp_path, **dict(opts, batch_size=7))
     assert third.calls == [] and again.equals(full)
+    # the same axes in another order are another grid layout: another key
+    swapped = Counting()
+    fb.stability_map(swapped, q=grid["q"], a=grid["a"], out=tmp_path, **opts)
+    assert len(swapped.calls) == 18
     # other axes are another sweep (another key), computed in full
     fourth = Counting()
     fb.stability_map(fourth, a=grid["a"][:2], q=grid["q"], out=tmp_path, **opts)
     assert len(fourth.calls) == 6
     manifest = json.loads((tmp_path / "manifest.json").read_text())
-    assert len([k for k in manifest if not k.startswith("_")]) == 2
+    assert len([k for k in manifest if not k.startswith("_")]) == 3
     # resume=False recomputes
     fifth = Counting()
     fb.stability_map(fifth, **grid, out=tmp_path, resume=False, **opts)

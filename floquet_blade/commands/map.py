@@ -81,7 +81,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="finish the sweep last started in --out (CASE and grid may be omitted)")
     p.add_argument("--restart", action="store_true",
                    help="ignore finished points in the checkpoint and recompute them")
-    p.add_argument("--batch-size", type=int, default=64, metavar="N",
+    p.add_argument("--batch-size", type=int, default=128, metavar="N",
                    help="points per batch (memory is bounded by it; default %(default)s)")
     p.add_argument("--steps", type=int, default=None, metavar="N",
                    help="integration steps per revolution (default: refined to tolerance)")
@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
         if "case" not in inputs:
             raise InputError("--resume", str(store), "a checkpoint of a case sweep")
         case = sweep._case_from_dict(inputs["case"])
-        axes = {k: np.asarray(v) for k, v in inputs["axes"].items()}
+        axes = {k: np.asarray(v) for k, v in inputs["axes"]}
         saved = inputs.get("options", {})
         options = {"method": saved.get("method"), "steps": saved.get("steps"),
                    "frozen_samples": saved.get("frozen_samples", 72)}

@@ -1,0 +1,153 @@
+"""Stability maps of a blade case: every map point is the single-point analysis, on any executor.
+
+The truth for each point is ``fb.analyze`` of the same case at that point (its own,
+unbatched Floquet integration with the same method and step count); agreement to 1e-9
+relative is what two orderings of the same floating-point products support. The
+Houbolt-Brooks check compares with the structure's critical eccentricity (MODEL.md section
+6, CR-2379 Eqs. 18-21): beyond it the Houbolt-Brooks generalized mass is indefinite, so a
+divergent (real, growing) solution appears, while the second-order formulation has no such
+limit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+
+import floquet_blade as fb
+from floquet_blade import cli
+from floquet_blade.model import analyze
+from floquet_blade.sweep import MapResult, eccentricity_check
+
+STEPS = 256
+
+
+@pytest.fixture(scope="module")
+def case():
+    # the bundled uniform blade on a coarser mesh, to keep the file fast
+    return fb.load_case("uniform").with_(elements=8)
+
+
+@pytest.fixture(scope="module")
+def small_map(case):
+    return fb.stability_map(case, mu=[0.0, 0.5, 1.1], kappa=[0.35, 0.5, 0.65], steps=STEPS,
+                            progress=False)
+
+
+@pytest.mark.filterwarnings("ignore::floquet_blade.errors.AccuracyWarning")
+def test_every_map_point_equals_single_point_analysis(case, small_map):
+    m = small_map
+    assert m.shape == (3, 3) and not m.failed.any()
+    for i, j in np.ndindex(m.shape):
+        mu, kappa = m.axes["mu"][i], m.axes["kappa"][j]
+        r = analyze(case, mu=mu, kappa=kappa, steps=STEPS)
+        assert m.spectral_radius[i, j] == pytest.approx(r.spectral_radius, rel=1e-9)
+        got = m.multipliers[i, j]
+        assert np.sort_complex(got) == pytest.approx(np.sort_complex(r.multipliers), rel=1e-9,
+                                                     abs=1e-12)
+        k = int(np.argmax(r.exponents.real))
+        assert m.max_real_exponent[i, j] == pytest.approx(r.exponents[k].real, rel=1e-9, abs=1e-12)
+        assert m.frequency[i, j] == pytest.approx(abs(r.exponents[k].imag), rel=1e-8, abs=1e-10)
+        # kind of the least-stable mode, where it is clearly one or the other
+        share = m.torsion_share[i, j]
+        if abs(share - 0.5) > 0.3:
+            assert m.kind[i, j] == r.mode_kind[k]
+        # frozen azimuth: max over psi of max Re of the frozen roots
+        fz = float(np.max(r.frozen_roots.real))
+        if abs(fz) > 1e-3:
+            assert m.frozen_stable[i, j] == (fz < 0)
+
+
+@pytest.mark.filterwarnings("ignore::floquet_blade.errors.AccuracyWarning")
+def test_structural_axes_are_grouped_and_still_exact(case):
+    m = fb.stability_map(case, x_theta=[0.0, 0.03], kappa=[0.4, 0.6], mu=[0.3], steps=STEPS,
+                         progress=False, batch_size=3)
+    for i, j in np.ndindex(2, 2):
+        r = analyze(case.with_(x_theta=m.axes["x_theta"][i]), mu=0.3,
+                    kappa=m.axes["kappa"][j], steps=STEPS)
+        assert m.spectral_radius[i, j, 0] == pytest.approx(r.spectral_radius, rel=1e-9)
+
+
+def test_dask_local_cluster_gives_the_same_blade_map(case, small_map):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        m = fb.stability_map(case, executor=client, mu=[0.0, 0.5, 1.1],
+                             kappa=[0.35, 0.5, 0.65], steps=STEPS, progress=False, batch_size=2)
+    assert m.equals(small_map)
+
+
+def test_blade_map_round_trip_and_plot(case, small_map, tmp_path):
+    back = MapResult.load(small_map.save(tmp_path / "m.nc"))
+    assert back.equals(small_map)
+    # the case is kept and rebuilt exactly (all but the file it was read from)
+    assert back.case() == dataclasses.replace(case, source=None)
+    fig = back.plot()
+    assert fig.axes[0].get_xlabel() == "mu" and fig.axes[0].get_ylabel() == "kappa"
+
+
+def test_houbolt_brooks_goes_unstable_near_its_critical_eccentricity(case):
+    c = case.with_(mu=0.3, kappa=0.5)
+    chk = eccentricity_check(c, np.linspace(0.0, 0.2, 9), steps=512, progress=False)
+    xc = chk.critical["FE"]
+    assert set(chk.critical) >= {"2-mode", "FE"}
+    assert xc == pytest.approx(fb.critical_eccentricity(c, None, None))
+    x = chk.map.axes["x_theta"]
+    hb, so = chk.map.stable[0], chk.map.stable[1]
+    # stable below the critical value for both; Houbolt-Brooks loses it just past it,
+    # the second-order formulation never does
+    assert hb[x < 0.95 * xc].all() and not hb[x > 1.05 * xc].any()
+    assert so.all()
+    first = chk.first_unstable("houbolt-brooks")
+    assert xc <= first <= xc + (x[1] - x[0])
+    assert chk.first_unstable("second-order") is None
+    fig = chk.plot()
+    assert len(fig.axes[0].lines) >= 2 + len(chk.critical)
+
+
+def test_map_command_writes_files_and_resumes(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["map", "uniform", "--mu", "0:1:3", "--kappa", "0.4,0.6", "--steps", "128",
+            "--out", str(out), "--no-progress"]
+    assert cli.main(argv) == 0
+    files = sorted(p.name for p in out.iterdir())
+    assert {"uniform-map.nc", "uniform-map.csv", "uniform-map.png", "checkpoints"} <= set(files)
+    first = MapResult.load(out / "uniform-map.nc")
+    assert first.shape == (3, 2) and first.inputs["options"]["steps"] == 128
+    assert len((out / "uniform-map.csv").read_text().splitlines()) == 1 + 6
+    batches = sorted(out.glob("checkpoints/*/*.npz"))
+    # --resume alone finishes the last sweep in --out: nothing is recomputed
+    assert cli.main(["map", "--resume", "--out", str(out), "--no-progress"]) == 0
+    assert sorted(out.glob("checkpoints/*/*.npz")) == batches
+    again = MapResult.load(out / "uniform-map.nc")
+    for k in ("spectral_radius", "multipliers", "kind", "frozen_max_real"):
+        assert np.array_equal(getattr(again, k), getattr(first, k), equal_nan=False)
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["--mu", "0:1.2"], "--mu"),
+    (["--kappa", "0.3:0.7:forty"], "--kappa"),
+    (["--x_theta", "0:0.1:0"], "--x_theta"),
+    (["--axis", "GJ"], "--axis"),
+    (["--axis", "blade.GJ=1e5:2e5:-2"], "--axis blade.GJ"),
+])
+def test_map_command_rejects_malformed_grids(argv, option, tmp_path, capsys):
+    rc = cli.main(["map", "uniform", *argv, "--out", str(tmp_path), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and f"{option} = " in err and "Traceback" not in err
+    assert not (tmp_path / "checkpoints").exists()  # failed before any work
+
+
+def test_map_command_names_an_unknown_parameter(tmp_path, capsys):
+    rc = cli.main(["map", "uniform", "--axis", "warp=1,2", "--out", str(tmp_path),
+                   "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "warp" in err and "not a case parameter" in err
