@@ -30,8 +30,8 @@ frequency (``exponent_rule`` says so). For a constant ``A`` this returns ``eig(A
 exactly, whatever ``|Im| T``.
 
 Every result carries evidence of its accuracy: the Liouville residual
-``|ln det Q - int tr A|`` and the change of the multipliers when the number of steps is
-doubled; ``status`` is 1 (with a ``message``) when either check fails.
+``|ln det Q - int tr A|`` and the change of [Q] when the number of steps is
+increased (with its Richardson error estimate); ``status`` is 1 (with a ``message``) when either check fails.
 """
 
 from __future__ import annotations
@@ -259,16 +259,6 @@ def _matrix_change(Q: np.ndarray, Qc: np.ndarray) -> np.ndarray:
     return num / den
 
 
-def _relative_change(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest change between two multiplier sets, relative to each multiplier's size."""
-    if a.size == 0:
-        return 0.0
-    p = _match(a, b)
-    b = b[p]
-    scale = np.maximum(np.abs(a), 1e-12 * max(np.max(np.abs(a)), 1e-300))
-    return float(np.max(np.abs(a - b) / scale))
-
-
 # -------------------------------------------------------------------------------------------
 # results
 # -------------------------------------------------------------------------------------------
@@ -335,6 +325,8 @@ class FloquetResult:
         Relative (Frobenius) change of [Q] between ``steps / 2`` and ``steps`` (or, with
         automatic steps, the last doubling); for the returned result the error is about
         this divided by ``2**order - 1``.
+    error_estimate : float or None
+        Richardson estimate of the relative error of [Q] from that change.
     liouville_residual : float
         ``|ln det Q - int tr A dt|`` (a relative error of ``det Q``).
     status : int
@@ -353,6 +345,7 @@ class FloquetResult:
     eigenvectors: np.ndarray | None
     exponent_rule: str
     refinement_error: float | None
+    error_estimate: float | None
     liouville_residual: float
     trace_integral: float
     status: int
@@ -435,60 +428,72 @@ class FloquetResult:
 # -------------------------------------------------------------------------------------------
 # modes and exponent resolution
 # -------------------------------------------------------------------------------------------
-def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
-    """``Phi(t_j) V`` at the step boundaries listed in ``take`` (indices into 0..N)."""
-    N = F.shape[-3]
-    out = np.empty(V.shape[:-2] + (take.size,) + V.shape[-2:], dtype=complex)
-    want = np.zeros(N + 1, dtype=bool)
-    want[take] = True
-    pos = {j: i for i, j in enumerate(take)}
-    X = V.astype(complex)
-    if want[0]:
-        out[..., pos[0], :, :] = X
-    for j in range(N):
-        X = F[..., j, :, :] @ X
-        if want[j + 1]:
-            out[..., pos[j + 1], :, :] = X
-    return out
-
-
 def _sample_indices(grid: np.ndarray, samples: int) -> np.ndarray:
+    """Every ``L``-th step boundary, ``L = max(1, N // samples)`` (between ``samples`` and
+    ``2 samples`` of them), so that the segments between samples have equal step counts."""
     N = grid.size - 1
-    if samples >= N:
-        return np.arange(N)
-    target = grid[0] + (grid[-1] - grid[0]) * np.arange(samples) / samples
-    return np.unique(np.searchsorted(grid, target).clip(0, N - 1))
+    return np.arange(0, N, max(1, N // samples))
 
 
-def _modes_from(F, grid, V, s_principal, period, samples=None) -> FloquetModes:
-    samples = samples or min(grid.size - 1, 256)
+def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
+    """``Phi(t_j) V`` at the step boundaries ``take = 0, L, 2L, ...`` (< N).
+
+    The ``L`` factors of each segment are multiplied in one batched tree product, then the
+    segment maps are applied in turn to the real and imaginary parts of ``V`` at once.
+    Works on leading batch axes: ``F (..., N, n, n)``, ``V (..., n, k)`` -> ``(..., m, n, k)``.
+    """
+    N, n = F.shape[-3], F.shape[-1]
+    k = V.shape[-1]
+    L = int(take[1] - take[0]) if take.size > 1 else N
+    full = N // L
+    seg = F[..., : full * L, :, :].reshape(F.shape[:-3] + (full, L, n, n))
+    G = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]  # (..., full, n, n)
+    X = np.concatenate([V.real, V.imag], axis=-1)
+    out = np.empty(V.shape[:-2] + (take.size, n, 2 * k))
+    for i in range(take.size):
+        out[..., i, :, :] = X
+        if i + 1 < take.size:
+            X = G[..., i, :, :] @ X
+    return out[..., :k] + 1j * out[..., k:]
+
+
+def _modes_from(F, grid, V, s, period, samples=None) -> FloquetModes:
+    samples = samples or RESOLVE_SAMPLES
     idx = _sample_indices(grid, samples)
     t = grid[idx] - grid[0]
-    X = _trajectory(F, V, idx)  # (m, n, k)
-    X = np.transpose(X, (2, 0, 1))  # (k, m, n)
-    return _harmonics(X, t, period, s_principal)
+    X = np.moveaxis(_trajectory(F, V, idx), -1, -3)  # (..., k, m, n)
+    return _harmonics(X, t, period, s)
 
 
 def _harmonics(X, t, period, s):
-    """Fourier content of ``exp(-s t) x(t)`` sampled at (possibly non-uniform) ``t``."""
+    """Fourier content of ``exp(-s t) x(t)`` sampled at (possibly non-uniform) ``t``.
+
+    ``X (..., k, m, n)``, ``s (..., k)``. Trapezoid weights of a periodic function.
+    """
     m = t.size
-    p = X * np.exp(-s[:, None, None] * t[None, :, None])
-    # quadrature weights for a periodic function on a non-uniform grid (trapezoid)
+    p = X * np.exp(-s[..., :, None, None] * t[None, :, None])
     tt = np.concatenate([t, [period]])
     w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))
     H = max(1, (m - 1) // 2)
     js = np.arange(-H, H + 1)
-    E = np.exp(-2j * np.pi * js[:, None] * t[None, :] / period) * w[None, :] / period  # (H, m)
-    c = np.einsum("hm,kmn->khn", E, p)
+    E = np.exp(-2j * np.pi * js[:, None] * t[None, :] / period) * (w / period)[None, :]
+    c = np.einsum("hm,...kmn->...khn", E, p, optimize=True)
     return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
 
 
-def _resolve(F, grid, V, s0, period, samples=64) -> np.ndarray:
-    """Dominant-harmonic rule: shift each principal exponent by ``i 2 pi j / T``."""
+def _resolve(F, grid, V, s0, period, samples=None) -> np.ndarray:
+    """Dominant-harmonic rule: shift each principal exponent by ``i 2 pi j / T``.
+
+    Works on leading batch axes (``F (..., N, n, n)``, ``V (..., n, k)``, ``s0 (..., k)``).
+    """
     modes = _modes_from(F, grid, V, s0, period, samples)
-    power = modes.harmonic_power  # (k, H)
-    j = modes.harmonic_numbers[np.argmax(power, axis=1)]
+    j = modes.harmonic_numbers[np.argmax(modes.harmonic_power, axis=-1)]
     return s0 + 2j * np.pi * j / period
+
+
+#: samples of each Floquet mode over the period used to resolve the exponents; every step
+#: boundary is used when there are fewer steps (then no harmonic the steps resolve aliases)
+RESOLVE_SAMPLES = 128
 
 
 RULE = ("dominant harmonic: Im s shifted by 2 pi j / T so that the periodic part of the "
@@ -506,6 +511,12 @@ def _check_options(method: str, options: dict) -> None:
         raise InputError("options", sorted(unknown), f"known options are {sorted(_OPTIONS)}")
 
 
+def _opt(x):
+    """A float, or None for a missing (NaN) check."""
+    x = float(x)
+    return None if math.isnan(x) else x
+
+
 def _check_steps(steps) -> int | None:
     if steps is None:
         return None
@@ -518,7 +529,8 @@ def _check_steps(steps) -> int | None:
 
 def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float) -> int:
     """A first step count from the spectral radius and harmonic content of sampled A."""
-    rho = float(np.max(np.abs(np.linalg.eigvals(sample)))) if sample.size else 0.0
+    sub = sample[..., :: max(1, sample.shape[-3] // 8), :, :]
+    rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
     # harmonic content: highest significant harmonic of the sampled entries
     m = sample.shape[-3]
     spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
@@ -536,6 +548,41 @@ def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(),
     grid = step_grid(period, steps, tuple(edges), t0)
     F, nfev = METHODS[method].step(sampler, grid)
     return F, grid, nfev
+
+
+def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
+                  fixed: bool, refine: bool):
+    """Run a fixed-step method at a step count that meets ``rtol``, with evidence.
+
+    ``compute(N) -> (F, grid, Q, nfev)`` (``Q`` may carry leading batch axes). With
+    ``fixed``, ``N1`` is the caller's step count and the check is the change from ``N1 // 2``.
+    Otherwise ``N1`` is a first guess: the change between ``N1 // 2`` and ``N1`` gives the
+    Richardson estimate ``change / (r**order - 1)`` of the error at ``N1`` (``r`` the ratio of
+    step counts); when it exceeds ``rtol`` the step count needed is predicted from it
+    (at least 1.5 times more) and the comparison repeated, until the estimate meets ``rtol``
+    or ``max_steps`` is reached.
+
+    Returns ``F, grid, Q, change, estimate, nfev`` (change and estimate per batch member).
+    """
+    if not refine or N1 < 2:
+        F, grid, Q, k = compute(N1)
+        none = np.full(Q.shape[:-2], np.nan)
+        return F, grid, Q, none, none, k
+    _F, gc, Qc, nfev = compute(N1 // 2)
+    steps_c = gc.size - 1
+    N = N1
+    while True:
+        F, grid, Q, k = compute(N)
+        nfev += k
+        r = (grid.size - 1) / steps_c
+        change = _matrix_change(Q, Qc)
+        est = change / max(r ** order - 1.0, 1e-12)
+        worst = float(np.max(est))
+        if fixed or worst <= rtol or N >= max_steps or not np.isfinite(worst):
+            return F, grid, Q, change, est, nfev
+        grow = (worst / (0.5 * rtol)) ** (1.0 / order)
+        N_new = int(min(max_steps, max(np.ceil(1.5 * N), np.ceil(N * grow))))
+        Qc, steps_c, N = Q, grid.size - 1, N_new
 
 
 def _spectrum(F, Q, schur, chunks):
@@ -556,14 +603,14 @@ def _spectrum(F, Q, schur, chunks):
 
 
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
-            nfev, elapsed, rtol_check, keep_factors, resolve, samples=64, resolved=None):
+            estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None):
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / period
     n = Q.shape[0]
     if resolved is not None:
         s, rule = resolved, RULE
     elif resolve and F is not None:
-        s = _resolve(F, grid, V, s0, period, samples)
+        s = _resolve(F, grid, V, s0, period)
         rule = RULE
     else:
         s = s0
@@ -578,19 +625,19 @@ def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, 
     problems = []
     if not np.all(np.isfinite(Q)):
         problems.append("the transition matrix is not finite")
-    if change is not None and change > rtol_check:
-        problems.append(f"the monodromy changed by {change:.2e} (relative) when the steps "
-                        f"were doubled; increase steps")
+    if estimate is not None and estimate > rtol_check:
+        problems.append(f"estimated relative error of [Q] {estimate:.2e} (it changed by "
+                        f"{change:.2e} between the last two step counts); increase steps")
     if lres > rtol_check * max(1.0, n):
         problems.append(f"Liouville residual |ln det Q - int tr A| = {lres:.2e}")
     status = 1 if problems else 0
     message = "; ".join(problems) if problems else (
-        "checks passed" + (f" (refinement {change:.1e}" if change is not None else " (")
+        "checks passed" + (f" (error estimate {estimate:.1e}" if estimate is not None else " (")
         + f", Liouville {lres:.1e})")
     return FloquetResult(
         system=system, method=method, steps=grid.size - 1 if grid is not None else 0, t0=t0,
         period=period, monodromy=Q, multipliers=lam, exponents=s, exponents_principal=s0,
-        eigenvectors=V, exponent_rule=rule, refinement_error=change,
+        eigenvectors=V, exponent_rule=rule, refinement_error=change, error_estimate=estimate,
         liouville_residual=float(lres), trace_integral=float(trace_int), status=status,
         message=message, nfev=nfev, elapsed=elapsed, used_schur=used,
         factors=F if keep_factors else None, grid=grid if keep_factors else None)
@@ -643,8 +690,8 @@ def floquet(
         A key of :data:`METHODS`.
     steps : int, optional
         Number of steps. ``None`` chooses them: a first guess from the spectral radius and
-        harmonic content of ``A``, doubled until the multipliers change by less than
-        ``rtol`` (default 1e-9) relative between two refinements.
+        harmonic content of ``A``, then refined (Richardson estimate from two step
+        counts) until the estimated relative error of [Q] is below ``rtol`` (default 1e-9).
     edges : sequence of float, optional
         Extra step edges (kinks of ``A``), added to the system's own.
     schur : {"auto", True, False}
@@ -713,38 +760,24 @@ def floquet(
     meth = METHODS[method]
     sampler = system.sample
     nfev = 0
+
+    def compute(N):
+        F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
+        return F, grid, _ordered_product(F), k
+
     if steps is None:
         probe = sampler(t0 + T * np.arange(64) / 64)
         nfev += 64
-        N = _initial_steps(probe, T, meth, rtol)
-        prev = None
-        while True:
-            F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
-            nfev += k
-            Q = _ordered_product(F)
-            if prev is not None:
-                change = float(_matrix_change(Q, prev))
-                if change / (2 ** meth.order - 1) <= rtol or 2 * N > max_steps:
-                    break
-            elif not refine:
-                change = None
-                break
-            prev = Q
-            N *= 2
+        N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
     else:
-        change = None
-        if refine and steps >= 2:
-            Fc, _g, k = monodromy_factors(sampler, T, steps // 2, method, all_edges, t0)
-            nfev += k
-            prev = _ordered_product(Fc)
-        F, grid, k = monodromy_factors(sampler, T, steps, method, all_edges, t0)
-        nfev += k
-        Q = _ordered_product(F)
-        if refine and steps >= 2:
-            change = float(_matrix_change(Q, prev))
+        N1 = steps
+    F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
+                                               fixed=steps is not None, refine=refine)
+    nfev += k
+    change, est = _opt(change), _opt(est)
     lam, V, used = _spectrum(F, Q, schur, chunks)
     res = _finish(system=system, method=method, period=T, t0=t0, F=F, grid=grid, Q=Q, lam=lam,
-                  V=V, used=used, trace_int=trace_int, change=change, nfev=nfev,
+                  V=V, used=used, trace_int=trace_int, change=change, estimate=est, nfev=nfev,
                   elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
                   keep_factors=keep_factors, resolve=resolve)
     if warn and res.status != 0:
@@ -827,34 +860,20 @@ def floquet_batch(
             raise InputError("A_batch", "non-finite entries", "finite A for every system and t")
         return a
 
+    def compute(N):
+        F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
+        return F, grid, _ordered_product(F), k
+
     nfev = 0
     if steps is None:
         probe = sampler(t0 + T * np.arange(64) / 64)
         nfev += 64
-        N = _initial_steps(probe, T, meth, rtol)
-        prev = None
-        while True:
-            F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
-            nfev += k
-            Q = _ordered_product(F)
-            if prev is not None:
-                change = [float(c) for c in _matrix_change(Q, prev)]
-                if max(change) / (2 ** meth.order - 1) <= rtol or 2 * N > max_steps:
-                    break
-            elif not refine:
-                change = [None] * Q.shape[0]
-                break
-            prev = Q
-            N *= 2
+        N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
     else:
-        F, grid, k = monodromy_factors(sampler, T, steps, method, all_edges, t0)
-        nfev += k
-        Q = _ordered_product(F)
-        change = [None] * Q.shape[0]
-        if refine and steps >= 2:
-            Fc, _g, k = monodromy_factors(sampler, T, steps // 2, method, all_edges, t0)
-            nfev += k
-            change = [float(c) for c in _matrix_change(Q, _ordered_product(Fc))]
+        N1 = steps
+    F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
+                                               fixed=steps is not None, refine=refine)
+    nfev += k
     P = Q.shape[0]
     # trace integral: Gauss rule of higher order than the method on the same grid
     xg, wg = np.polynomial.legendre.leggauss(meth.order // 2 + 3)
@@ -869,10 +888,7 @@ def floquet_batch(
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / T
     if resolve:
-        idx = _sample_indices(grid, 64)
-        X = _trajectory(F, V, idx)  # (P, m, n, k)
-        tt = grid[idx] - grid[0]
-        s_res = np.array([_resolve_from_traj(X[p], tt, T, s0[p]) for p in range(P)])
+        s_res = _resolve(F, grid, V, s0, T)
     else:
         s_res = s0
     elapsed = (time.perf_counter() - t_start) / max(P, 1)
@@ -881,13 +897,8 @@ def floquet_batch(
     for p in range(P):
         out.append(_finish(system=None, method=method, period=T, t0=t0, F=None, grid=grid,
                            Q=Q[p], lam=lam[p], V=V[p], used=spectra[p][2],
-                           trace_int=trace_int[p], change=change[p], nfev=nfev,
+                           trace_int=trace_int[p], change=_opt(change[p]),
+                           estimate=_opt(est[p]), nfev=nfev,
                            elapsed=elapsed, rtol_check=rtol_check, keep_factors=False,
                            resolve=False, resolved=s_res[p] if resolve else None))
     return out
-
-
-def _resolve_from_traj(X, t, period, s0):
-    modes = _harmonics(np.transpose(X, (2, 0, 1)), t, period, s0)
-    j = modes.harmonic_numbers[np.argmax(modes.harmonic_power, axis=1)]
-    return s0 + 2j * np.pi * j / period
