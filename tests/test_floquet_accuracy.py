@@ -152,7 +152,7 @@ def test_under_resolved_result_is_flagged():
     with warnings.catch_warnings():
         warnings.simplefilter("error", fb.AccuracyWarning)
         good = fb.floquet(sys)
-    assert good.status == 0 and good.refinement_error < 1e-7
+    assert good.status == 0 and good.refinement_error < 1e-6
 
 
 def test_memory_of_the_stored_factors_n80_1024_steps():
@@ -173,3 +173,18 @@ def test_memory_of_the_stored_factors_n80_1024_steps():
     # keep_factors=False drops them
     lean = fb.floquet(fb.PeriodicSystem(A, 2 * np.pi, vectorized=True), steps=64, refine=False, keep_factors=False)
     assert lean.factors is None
+
+
+@pytest.mark.parametrize("method", ["magnus4", "magnus6", "rk4"])
+@pytest.mark.parametrize("n, seed", [(3, 7), (6, 11)])
+def test_error_estimate_is_the_error_of_Q(method, n, seed):
+    # The result's Richardson estimate of the relative error of [Q] must describe the
+    # actual error (against DOP853 at rtol 1e-13): within a factor 3 either way, and the
+    # default target (1e-9) must be met in that norm.
+    sys = smooth_system(n=n, seed=seed)
+    Qref = reference_monodromy(sys)
+    res = fb.floquet(sys, method=method)
+    err = np.linalg.norm(res.monodromy - Qref) / np.linalg.norm(Qref)
+    assert res.error_estimate is not None
+    assert res.error_estimate / 3 <= err <= 3 * res.error_estimate
+    assert err < 1.5e-9

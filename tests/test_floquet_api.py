@@ -108,7 +108,8 @@ def test_modes_are_periodic_parts():
     res = fb.floquet(damped_mathieu())
     modes = res.modes(samples=32)
     k, m, n = modes.periodic.shape
-    assert (k, n) == (2, 2) and m <= 32 and modes.t.shape == (m,)
+    # the engine samples every L-th step boundary: between `samples` and 2 `samples` of them
+    assert (k, n) == (2, 2) and 32 <= m < 64 and modes.t.shape == (m,)
     assert modes.t[0] == 0.0 and modes.t[-1] < np.pi
     V = modes.periodic[:, 0, :]  # p_k(0) = v_k
     for j in range(2):
