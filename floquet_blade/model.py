@@ -33,8 +33,8 @@ from .aero import AeroModel, reversed_flow_edges, resolve_case
 from .blade import Case
 from .errors import CaseError, InputError
 
-__all__ = ["build_system", "build_batch", "analyze", "BladeBatch", "BladeFloquetResult",
-           "mode_kind_shares"]
+__all__ = ["build_system", "build_batch", "analyze", "frozen_azimuth", "BladeBatch",
+           "BladeFloquetResult", "FrozenAzimuth", "mode_kind_shares"]
 
 TWO_PI = 2.0 * np.pi
 KINDS = ("bending", "torsion")
@@ -296,10 +296,13 @@ def build_batch(case: Case, points: Sequence[Mapping[str, Any]], *, steps: int |
 # ---------------------------------------------------------------------------------------
 def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K: np.ndarray,
                      omega: float) -> np.ndarray:
-    """Energy share of bending and torsion in state vectors ``x = [q, dq/dpsi]``.
+    """Strain-energy share of bending and torsion in state vectors ``x = [q, dq/dpsi]``.
 
-    The share of coordinate ``i`` is ``|K_ii| |q_i|^2 + Omega^2 M_ii |dq_i/dpsi|^2`` (its
-    structural potential plus kinetic energy scale), summed per kind and normalised.
+    The share of coordinate ``i`` is ``|K_ii| |q_i|^2`` (its structural strain energy
+    scale), summed per kind and normalised. This names a mode after the structural
+    coordinates it deforms: a torsion mode that drags a lot of flap *motion* along through
+    the aerodynamic lift still stores most of its strain energy in twist. A vector without
+    displacement (``q = 0``) is classified by its kinetic scale ``Omega^2 M_ii |dq_i/dpsi|^2``.
 
     Parameters
     ----------
@@ -318,16 +321,20 @@ def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K
 
     Examples
     --------
-    >>> mode_kind_shares(np.array([1.0, 0.0, 0.0, 0.0]), ("bending", "torsion"),
-    ...                  np.eye(2), np.eye(2), 1.0)
-    array([1., 0.])
+    >>> mode_kind_shares(np.array([1.0, 1.0, 0.0, 0.0]), ("bending", "torsion"),
+    ...                  np.eye(2), np.diag([1.0, 3.0]), 1.0)
+    array([0.25, 0.75])
     """
     v = np.asarray(vectors)
     n = len(kinds)
     q, qd = v[..., :n], v[..., n:2 * n]
     Kd = np.abs(np.diag(np.asarray(K, float)))
     Md = np.abs(np.diag(np.asarray(M, float)))
-    e = Kd * np.abs(q) ** 2 + omega ** 2 * Md * np.abs(qd) ** 2
+    e = Kd * np.abs(q) ** 2
+    ek = omega ** 2 * Md * np.abs(qd) ** 2
+    scale = np.max(e.sum(axis=-1, keepdims=True) + ek.sum(axis=-1, keepdims=True), initial=0.0)
+    none = e.sum(axis=-1, keepdims=True) <= 1e-14 * max(scale, 1e-300)
+    e = np.where(none, ek, e)
     kinds = np.asarray(kinds)
     out = np.stack([e[..., kinds == k].sum(axis=-1) for k in KINDS], axis=-1)
     tot = out.sum(axis=-1, keepdims=True)
@@ -351,7 +358,8 @@ class BladeFloquetResult:
     omega : float
         Rotor speed (rad/s).
     kind_shares : ndarray ``(2n, 2)``
-        Energy share (bending, torsion) of each Floquet mode, averaged over the revolution.
+        Strain-energy share (bending, torsion) of each Floquet mode, averaged over the
+        revolution (:func:`mode_kind_shares`).
     frozen_psi : ndarray ``(m,)``
         Azimuths of the frozen-azimuth analysis (rad).
     frozen_roots : ndarray ``(m, 2n)``
@@ -414,7 +422,7 @@ class BladeFloquetResult:
 
     @property
     def mode_kind(self) -> tuple[str, ...]:
-        """``"bending"`` or ``"torsion"``: the kind holding most of each mode's energy."""
+        """``"bending"`` or ``"torsion"``: the kind holding most of each mode's strain energy."""
         return tuple(KINDS[int(k)] for k in np.argmax(self.kind_shares, axis=1))
 
     @property
@@ -514,33 +522,149 @@ class BladeFloquetResult:
         ax0.set_title(f"Floquet multipliers, |lambda|max = {self.spectral_radius:.4f}")
         ax1 = fig.add_subplot(gs[0, 1])
         ax2 = fig.add_subplot(gs[1, 1], sharex=ax1)
-        deg = np.degrees(self.frozen_psi)
-        kind_idx = np.argmax(self.frozen_kinds, axis=-1)
-        up = self.frozen_roots.imag >= 0
-        for j, kind in enumerate(KINDS):
-            sel = (kind_idx == j) & up
-            psi_rep = np.broadcast_to(deg[:, None], sel.shape)
-            ax1.plot(psi_rep[sel], self.frozen_roots.imag[sel], ".", ms=3, color=colors[kind])
-            ax2.plot(psi_rep[sel], self.frozen_roots.real[sel], ".", ms=3, color=colors[kind],
-                     label=f"frozen, {kind}")
+        _plot_frozen(ax1, ax2, self.frozen_psi, self.frozen_roots, self.frozen_kinds)
+        colors = _COLORS
         for k, s in enumerate(self.exponents):
             if s.imag >= 0:
                 c = colors[self.mode_kind[k]]
                 ax1.axhline(s.imag, color=c, ls="--", lw=0.8)
                 ax2.axhline(s.real, color=c, ls="--", lw=0.8)
         ax2.plot([], [], "k--", lw=0.8, label="Floquet exponent")
-        ax2.axhline(0.0, color="0.4", lw=0.6)
-        ax1.set_ylabel("frequency Im s (per rev)")
-        ax2.set_ylabel("real part Re s (per rev)")
-        ax2.set_xlabel("azimuth psi (deg)")
-        ax2.set_xticks(np.arange(0, 361, 90))
         ax2.legend(fontsize=8)
-        for ax in (ax1, ax2):
-            ax.grid(True, alpha=0.3)
         fig.suptitle(f"{self.case.name}: mu = {self.mu:g}, kappa = {self.kappa:g}, "
                      f"x_theta = {np.max(self.case.blade.x_theta):g} m")
         fig.tight_layout()
         return fig
+
+
+def _frozen_eigs(asm: "_Assembler", psi: np.ndarray, kinds):
+    A = asm(psi)[0]
+    w, V = np.linalg.eig(A)
+    order = np.argsort(w.imag + 1e-9 * w.real, axis=1)
+    w = np.take_along_axis(w, order, axis=1)
+    V = np.take_along_axis(V, order[:, None, :], axis=2)
+    fk = mode_kind_shares(np.swapaxes(V, 1, 2), kinds, asm.Ms, asm.Ks, asm.omega)
+    return w, fk
+
+
+@dataclass(frozen=True, eq=False)
+class FrozenAzimuth:
+    """Eigenvalues of ``A(psi)`` with the azimuth frozen (not a stability test in forward flight).
+
+    Attributes
+    ----------
+    case : Case
+    psi : ndarray ``(m,)``
+        Azimuths (rad).
+    roots : ndarray ``(m, 2n)``
+        Eigenvalues per rev, sorted by imaginary part.
+    kinds_share : ndarray ``(m, 2n, 2)``
+        Energy share (bending, torsion) of each root's eigenvector.
+    labels, kinds : tuple of str
+    omega : float
+    """
+
+    case: Case
+    psi: np.ndarray
+    roots: np.ndarray
+    kinds_share: np.ndarray
+    labels: tuple[str, ...]
+    kinds: tuple[str, ...]
+    omega: float
+
+    @property
+    def root_kind(self) -> np.ndarray:
+        """``"bending"``/``"torsion"`` of each root, ``(m, 2n)``."""
+        return np.asarray(KINDS)[np.argmax(self.kinds_share, axis=-1)]
+
+    def table(self, every: float = 30.0) -> str:
+        """Roots with ``Im >= 0`` (per rev) every ``every`` degrees, and the extremes."""
+        deg = np.degrees(self.psi)
+        lines = [f"{self.case.name}: frozen-azimuth roots of A(psi) (per rev; x Omega = "
+                 f"{self.omega:g} for rad/s), mu = {self.case.mu:g}, kappa = {self.case.kappa:g}",
+                 "coordinates: " + ", ".join(self.labels), ""]
+        marks = np.arange(0.0, 360.0 + 1e-9, every)
+        for d in marks:
+            k = int(np.argmin(np.abs(deg - d)))
+            up = self.roots[k].imag >= 0
+            parts = [f"{r.real:+.4f}{r.imag:+.4f}j ({kd[0]})"
+                     for r, kd in zip(self.roots[k][up], self.root_kind[k][up])]
+            lines.append(f"psi = {deg[k]:6.1f} deg: " + "  ".join(parts))
+        worst = self.roots.real.max(axis=1)
+        i, j = int(np.argmax(worst)), int(np.argmin(worst))
+        lines += ["", f"largest real part {worst[i]:+.5f} per rev at psi = {deg[i]:.1f} deg; "
+                      f"smallest {worst[j]:+.5f} at psi = {deg[j]:.1f} deg"]
+        return "\n".join(lines)
+
+    def plot(self, ax=None):
+        """Frequency and real part of the frozen roots versus azimuth, coloured by kind.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
+        _plot_frozen(ax1, ax2, self.psi, self.roots, self.kinds_share)
+        ax2.legend(fontsize=8)
+        fig.suptitle(f"{self.case.name}: frozen-azimuth roots, mu = {self.case.mu:g}, "
+                     f"kappa = {self.case.kappa:g}")
+        fig.tight_layout()
+        return fig
+
+
+_COLORS = {"bending": "tab:blue", "torsion": "tab:red"}
+
+
+def _plot_frozen(ax1, ax2, psi, roots, shares):
+    deg = np.degrees(psi)
+    kind_idx = np.argmax(shares, axis=-1)
+    up = roots.imag >= 0
+    for j, kind in enumerate(KINDS):
+        sel = (kind_idx == j) & up
+        psi_rep = np.broadcast_to(deg[:, None], sel.shape)
+        ax1.plot(psi_rep[sel], roots.imag[sel], ".", ms=3, color=_COLORS[kind])
+        ax2.plot(psi_rep[sel], roots.real[sel], ".", ms=3, color=_COLORS[kind],
+                 label=f"frozen, {kind}")
+    ax2.axhline(0.0, color="0.4", lw=0.6)
+    ax1.set_ylabel("frequency Im s (per rev)")
+    ax2.set_ylabel("real part Re s (per rev)")
+    ax2.set_xlabel("azimuth psi (deg)")
+    ax2.set_xticks(np.arange(0, 361, 90))
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+
+
+def frozen_azimuth(case: Case, mu: float | None = None, kappa: float | None = None, *,
+                   psi: Any = None, structure=None) -> FrozenAzimuth:
+    """Eigenvalues of the blade's ``A(psi)`` at frozen azimuths (JA Figs. 12-19 style).
+
+    Parameters
+    ----------
+    case : Case
+    mu, kappa : float, optional
+        Overrides, validated like the case file.
+    psi : array, optional
+        Azimuths (rad); default 145 points over one revolution.
+    structure : GeneralizedStructure-like, optional
+
+    Returns
+    -------
+    FrozenAzimuth
+    """
+    case = resolve_case(case, mu=mu, kappa=kappa)
+    structure = _structure(case, structure)
+    if psi is None:
+        psi = np.linspace(0.0, TWO_PI, 145)
+    psi = np.atleast_1d(np.asarray(psi, dtype=float))
+    if psi.ndim != 1 or not np.all(np.isfinite(psi)):
+        raise InputError("psi", psi, "a 1-D array of finite azimuths (rad)")
+    asm = _Assembler([case], structure)
+    w, fk = _frozen_eigs(asm, psi, tuple(structure.kinds))
+    return FrozenAzimuth(case=case, psi=psi, roots=w, kinds_share=fk,
+                         labels=tuple(structure.labels), kinds=tuple(structure.kinds),
+                         omega=asm.omega)
 
 
 def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
@@ -611,12 +735,7 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
             V = V[:, order]
         shares = mode_kind_shares(np.asarray(V).T, kinds, asm.Ms, asm.Ks, asm.omega)
     psi = np.linspace(0.0, TWO_PI, int(frozen_points))
-    A = asm(psi)[0]
-    w, V = np.linalg.eig(A)
-    order = np.argsort(w.imag + 1e-9 * w.real, axis=1)
-    w = np.take_along_axis(w, order, axis=1)
-    V = np.take_along_axis(V, order[:, None, :], axis=2)
-    fk = mode_kind_shares(np.swapaxes(V, 1, 2), kinds, asm.Ms, asm.Ks, asm.omega)
+    w, fk = _frozen_eigs(asm, psi, kinds)
     return BladeFloquetResult(case=case, floquet=res, system=sys,
                               labels=tuple(structure.labels), kinds=kinds, omega=asm.omega,
                               kind_shares=np.asarray(shares), frozen_psi=psi, frozen_roots=w,

@@ -1,0 +1,70 @@
+"""``floquet-blade floquet``: Floquet stability of a case at one flight condition.
+
+Examples of use::
+
+    floquet-blade floquet cases/ch34.toml --mu 0.3 --kappa 0.5
+    floquet-blade floquet uniform --mu 0.45 --kappa 0.4 --steps 2000 --out plots/
+
+Prints the Floquet multipliers, exponents (per rev and rad/s), damping ratio, frequency,
+the kind of each mode (bending/torsion) and the range of the frozen-azimuth roots nearest
+to each exponent; writes ``<name>-floquet-mu<mu>-kappa<kappa>.png`` (multipliers on the
+unit circle and frozen roots versus azimuth) into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import InputError
+
+METHODS = ("magnus4", "magnus6", "rk4", "hsu", "scipy")
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the ``floquet`` sub-command to the ``floquet-blade`` parser."""
+    p = subparsers.add_parser(
+        "floquet", help="Floquet multipliers of a blade in forward flight",
+        description="Floquet transition matrix [Q] over one revolution of the blade's "
+                    "periodic system, its multipliers and exponents, beside the "
+                    "frozen-azimuth roots.")
+    p.add_argument("case", metavar="CASE", help="case file (.toml) or the name of a bundled case")
+    p.add_argument("--mu", type=float, default=None, help="advance ratio (default: the case's)")
+    p.add_argument("--kappa", type=float, default=None,
+                   help="EA to reversed-flow centre of pressure, chords: x_ea = 0.75 - kappa "
+                        "(default: the case's)")
+    p.add_argument("--method", default="magnus4", choices=METHODS,
+                   help="integrator of the transition matrix (default: %(default)s)")
+    p.add_argument("--steps", type=int, default=None,
+                   help="steps per revolution (default: automatic, refined to 1e-9)")
+    p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
+                   help="output directory for the plot (default: %(default)s)")
+    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..cases import load_case
+    from ..model import analyze
+
+    if args.steps is not None and args.steps < 1:
+        raise InputError("--steps", args.steps, "a positive integer")
+    case = load_case(args.case)
+    res = analyze(case, mu=args.mu, kappa=args.kappa, method=args.method, steps=args.steps,
+                  warn=False)
+    print(res.table())
+    if not args.no_plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / f"{res.case.name}-floquet-mu{res.mu:g}-kappa{res.kappa:g}.png"
+        fig = res.plot()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        print(f"wrote {path}")
+    return 0

@@ -1,0 +1,85 @@
+"""``floquet-blade frozen``: frozen-azimuth roots of a case versus azimuth.
+
+Examples of use::
+
+    floquet-blade frozen cases/ch34.toml --mu 0.22
+    floquet-blade frozen uniform --mu 0.3 --kappa 0.6 --every 15 --out plots/
+
+Prints the eigenvalues of ``A(psi)`` with the azimuth frozen (per rev, kind of each root)
+every ``--every`` degrees and the extremes of the real part; for a 2-mode case (one bending,
+one torsion coordinate) also the JA 22 quartic's coupling ratio ``eta`` (JA 21). Writes
+``<name>-frozen-mu<mu>-kappa<kappa>.png`` into ``--out``. Frozen roots are a diagnostic:
+stability in forward flight is decided by the Floquet multipliers (``floquet-blade floquet``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the ``frozen`` sub-command to the ``floquet-blade`` parser."""
+    p = subparsers.add_parser(
+        "frozen", help="frozen-azimuth roots of a blade versus azimuth",
+        description="Eigenvalues of the blade's A(psi) at fixed azimuths (and the 2-mode "
+                    "quartic's coupling ratio).")
+    p.add_argument("case", metavar="CASE", help="case file (.toml) or the name of a bundled case")
+    p.add_argument("--mu", type=float, default=None, help="advance ratio (default: the case's)")
+    p.add_argument("--kappa", type=float, default=None,
+                   help="EA to reversed-flow centre of pressure, chords (default: the case's)")
+    p.add_argument("--points", type=int, default=145,
+                   help="azimuths over one revolution (default: %(default)s)")
+    p.add_argument("--every", type=float, default=30.0,
+                   help="print the roots every this many degrees (default: %(default)s)")
+    p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
+                   help="output directory for the plot (default: %(default)s)")
+    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..cases import load_case
+    from ..model import frozen_azimuth
+
+    if args.points < 2:
+        raise InputError("--points", args.points, "an integer >= 2")
+    if not args.every > 0:
+        raise InputError("--every", args.every, "a positive number of degrees")
+    case = load_case(args.case)
+    psi = np.linspace(0.0, 2 * np.pi, args.points)
+    fz = frozen_azimuth(case, mu=args.mu, kappa=args.kappa, psi=psi)
+    print(fz.table(every=args.every))
+    figs = [("frozen", fz.plot)] if not args.no_plot else []
+    if sorted(fz.kinds) == ["bending", "torsion"]:
+        from ..quartic import frozen_quartic
+
+        fq = frozen_quartic(fz.case, psi=psi)
+        k = np.argmin(np.where(fq.roots.imag > 0, np.abs(fq.roots.imag), np.inf), axis=1)
+        eta = fq.eta[np.arange(psi.size), k]
+        i = int(np.argmax(np.abs(eta)))
+        print(f"\n2-mode quartic (JA 22): coupling ratio eta of the bending root (JA 21): "
+              f"|eta| from {np.abs(eta).min():.4g} to {np.abs(eta).max():.4g} "
+              f"(largest at psi = {np.degrees(psi[i]):.1f} deg)")
+        if not args.no_plot:
+            figs.append(("quartic", fq.plot))
+    if figs:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        for tag, make in figs:
+            path = out / f"{fz.case.name}-{tag}-mu{fz.case.mu:g}-kappa{fz.case.kappa:g}.png"
+            fig = make()
+            fig.savefig(path, dpi=120)
+            plt.close(fig)
+            print(f"wrote {path}")
+    return 0
