@@ -56,6 +56,13 @@ _EXPORTS: dict[str, str] = {
     "build_system": "model",
     "analyze": "model",
     "BladeFloquetResult": "model",
+    "build_batch": "model",
+    "BladeBatch": "model",
+    "frozen_azimuth": "model",
+    "FrozenAzimuth": "model",
+    "frozen_quartic": "quartic",
+    "FrozenQuartic": "quartic",
+    "lock_number": "aero",
     # sweeps
     "stability_map": "sweep",
     "MapResult": "sweep",
