@@ -51,7 +51,11 @@ __all__ = [
 
 #: keyword arguments of :func:`stability_map` that are options, not sweep axes
 OPTION_NAMES = ("executor", "out", "resume", "batch_size", "progress", "method", "steps",
-                "retries", "frozen_samples", "workers", "max_pending")
+                "retries", "frozen_samples", "workers", "max_pending", "rtol", "floquet_options")
+
+#: relative accuracy of the multipliers asked of ``floquet_batch`` when ``steps`` is not given
+#: (``fb.floquet`` defaults to 1e-9; a map's verdicts need far less)
+MAP_RTOL = 1e-6
 
 _STRUCTURAL_TABLES = ("rotor", "blade", "model")  # a change here rebuilds the structure
 _SHARED_TABLES = _STRUCTURAL_TABLES + ("flight",)  # one build_batch shares these (and mu)
@@ -167,6 +171,8 @@ class _Spec:
     method: str | None
     steps: int | None
     frozen_samples: int
+    rtol: float | None = None
+    floquet_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -186,6 +192,9 @@ class _Spec:
         kw: dict[str, Any] = {}
         if self.method is not None:
             kw["method"] = self.method
+        if self.rtol is not None:
+            kw["rtol"] = self.rtol
+        kw.update(dict(self.floquet_options))
         if self.steps is not None:
             kw["steps"] = self.steps
         return kw
@@ -228,8 +237,9 @@ def _spec_inputs(spec: _Spec) -> dict[str, Any]:
         **target,
         # a list of [name, values]: the order of the axes is the layout of the grid
         "axes": [[n, [_scalar(x) for x in v]] for n, v in zip(spec.names, spec.values)],
-        "options": {"method": spec.method, "steps": spec.steps,
-                    "frozen_samples": spec.frozen_samples},
+        "options": {"method": spec.method, "steps": spec.steps, "rtol": spec.rtol,
+                    "frozen_samples": spec.frozen_samples,
+                    "floquet_options": {k: v for k, v in spec.floquet_options}},
     }
 
 
@@ -640,7 +650,8 @@ def _dask_pending(client) -> int:
 def stability_map(target, executor=None, *, out: str | os.PathLike | None = None,
                   resume: bool = True, batch_size: int = 128, progress: bool | None = None,
                   method: str | None = None, steps: int | None = None, retries: int = 2,
-                  frozen_samples: int = 72, workers: int | None = None,
+                  frozen_samples: int = 48, workers: int | None = None,
+                  rtol: float | None = None, floquet_options: Mapping[str, Any] | None = None,
                   max_pending: int | None = None, **axes: Any) -> "MapResult":
     """Floquet stability over a grid of parameters.
 
@@ -669,7 +680,14 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
     progress : bool, optional
         Progress bar (tqdm); default: on when stderr is a terminal.
     method, steps : optional
-        Passed to ``floquet_batch`` (integration method and step count).
+        Passed to ``floquet_batch`` (integration method and step count; the step count is
+        common to a batch). With ``steps=None`` it is refined until the multipliers meet
+        ``rtol``.
+    rtol : float, optional
+        Relative accuracy of the multipliers when ``steps`` is None; default
+        :data:`MAP_RTOL` = 1e-6 (``fb.floquet`` uses 1e-9).
+    floquet_options : dict, optional
+        Further options of ``floquet_batch`` (``refine``, ``max_steps``, ...).
     retries : int
         Dask retries of a batch whose worker was lost.
     frozen_samples : int
@@ -732,7 +750,25 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
                 target.with_(**{name: _scalar(v)})
         names.append(name)
         values.append(arr)
-    spec = _Spec(target, tuple(names), tuple(values), method, steps, int(frozen_samples))
+    if rtol is None and steps is None:
+        rtol = MAP_RTOL
+    if rtol is not None:
+        try:
+            rtol = float(rtol)
+        except (TypeError, ValueError):
+            raise InputError("rtol", rtol, "a positive number") from None
+        if not (math.isfinite(rtol) and rtol > 0):
+            raise InputError("rtol", rtol, "a positive number")
+    fopts = dict(floquet_options or {})
+    if "rtol" in fopts or "steps" in fopts or "method" in fopts:
+        raise InputError("floquet_options", sorted(fopts), "other options than method, steps, "
+                         "rtol (give those as stability_map arguments)")
+    try:
+        json.dumps(fopts)
+    except TypeError:
+        raise InputError("floquet_options", fopts, "plain values (numbers, strings, bools)") from None
+    spec = _Spec(target, tuple(names), tuple(values), method, steps, int(frozen_samples),
+                 rtol, tuple(sorted(fopts.items())))
     inputs = _spec_inputs(spec)
     store = _Store(out, inputs) if out is not None else None
 

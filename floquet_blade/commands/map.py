@@ -86,6 +86,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=None, metavar="N",
                    help="integration steps per revolution (default: refined to tolerance)")
     p.add_argument("--method", default=None, help="Floquet integration method (default magnus4)")
+    p.add_argument("--rtol", type=float, default=None, metavar="TOL",
+                   help="accuracy of the multipliers when --steps is not given (default 1e-6)")
     p.add_argument("--quantity", default="spectral_radius",
                    choices=("spectral_radius", "max_real_exponent"), help="colour of the PNG")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -110,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     store = out / "checkpoints"
-    options = {"method": args.method, "steps": args.steps}
+    options = {"method": args.method, "steps": args.steps, "rtol": args.rtol}
     if args.resume and args.case is None:
         if args.axes:
             raise InputError("--resume", "grid options without CASE",
@@ -123,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
         axes = {k: np.asarray(v) for k, v in inputs["axes"]}
         saved = inputs.get("options", {})
         options = {"method": saved.get("method"), "steps": saved.get("steps"),
-                   "frozen_samples": saved.get("frozen_samples", 72)}
+                   "rtol": saved.get("rtol"), "frozen_samples": saved.get("frozen_samples"),
+                   "floquet_options": saved.get("floquet_options") or None}
     else:
         if args.case is None:
             raise InputError("CASE", None, "a case file or bundled case name (or --resume "
