@@ -3,9 +3,11 @@
 One front function, :func:`floquet`, with a method registry (:data:`METHODS`):
 
 ``"magnus4"``
-    4th-order Magnus integrator, 2 Gauss-Legendre nodes per step (default).
+    4th-order Magnus integrator, 2 Gauss-Legendre nodes per step.
 ``"magnus6"``
-    6th-order Magnus integrator, 3 Gauss-Legendre nodes per step.
+    6th-order Magnus integrator, 3 Gauss-Legendre nodes per step (the default: at the
+    default accuracy it needs about 4 times fewer steps than ``magnus4`` and is 2-3 times
+    faster, see ``docs/engine.md``).
 ``"rk4"``
     classic Runge-Kutta, 4th order (the step map is a matrix polynomial).
 ``"hsu"``
@@ -54,6 +56,8 @@ from .periodic import PeriodicSystem, as_system, step_grid
 __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
            "monodromy_factors"]
 
+#: the default method of :func:`floquet` and :func:`floquet_batch`
+DEFAULT_METHOD = "magnus6"
 #: default relative accuracy targeted when ``steps`` is not given
 DEFAULT_RTOL = 1e-9
 #: a result whose checks exceed this is flagged (status 1)
@@ -140,7 +144,7 @@ class _Method:
 #: the method registry: name -> description (``order``, ``description``)
 METHODS: dict[str, _Method] = {
     "magnus4": _Method("magnus4", 4, _magnus4, "4th-order Magnus, 2 Gauss nodes", 0.15),
-    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.4),
+    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.3),
     "rk4": _Method("rk4", 4, _rk4, "classic Runge-Kutta 4", 0.1),
     "hsu": _Method("hsu", 2, _hsu, "Hsu's piecewise-constant exponential (midpoint)", 0.01),
     "scipy": _Method("scipy", 0, None, "adaptive scipy.integrate.solve_ivp (reference)", 0.0),
@@ -194,7 +198,13 @@ def _periodic_schur_eigvals(chunks: np.ndarray) -> np.ndarray:
     return np.asarray(W, dtype=complex)
 
 
-def _deflated_eigvals(F: np.ndarray, threshold: float = 1e-6, depth: int = 0) -> np.ndarray:
+#: multipliers smaller than this fraction of the spectral radius are computed by periodic
+#: deflation of the step factors (eig of the product would give them an absolute error of
+#: about eps * rho, too much relative to themselves)
+SPREAD = 1e-4
+
+
+def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) -> np.ndarray:
     """Eigenvalues of ``F[N-1] @ ... @ F[0]`` accurate relative to their own size.
 
     Periodic deflation: the dominant multipliers (``|lambda| >= threshold * rho``) and their
@@ -472,6 +482,13 @@ def _harmonics(X, t, period, s):
     """
     m = t.size
     p = X * np.exp(-s[..., :, None, None] * t[None, :, None])
+    if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
+        # uniform samples: the discrete Fourier transform is exactly the trapezoid rule
+        H = max(1, (m - 1) // 2)
+        js = np.arange(-H, H + 1)
+        c = np.fft.fft(p, axis=-2) / m
+        c = c[..., js % m, :]
+        return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
     tt = np.concatenate([t, [period]])
     w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))
     H = max(1, (m - 1) // 2)
@@ -595,7 +612,7 @@ def _spectrum(F, Q, schur, chunks):
     if schur == "slycot":
         W = _periodic_schur_eigvals(_chunk_products(F, chunks))
         lam, V, used = W, V[:, _match(W, lam)], True
-    elif schur is True or (schur == "auto" and spread < 1e-6 and Q.shape[0] > 1):
+    elif schur is True or (schur == "auto" and spread < SPREAD and Q.shape[0] > 1):
         W = _deflated_eigvals(_chunk_products(F, chunks))
         lam, V, used = W, V[:, _match(W, lam)], True
     order = _sort_order(lam)
@@ -667,7 +684,7 @@ def _scipy_monodromy(system: PeriodicSystem, t0, rtol, atol, integrator, chunks)
 def floquet(
     A,
     period: float | None = None,
-    method: str = "magnus4",
+    method: str = DEFAULT_METHOD,
     steps: int | None = None,
     *,
     edges: Sequence[float] | None = None,
@@ -696,7 +713,7 @@ def floquet(
         Extra step edges (kinks of ``A``), added to the system's own.
     schur : {"auto", True, False}
         Use the periodic Schur decomposition of the step factors for the multipliers:
-        ``"auto"`` when their magnitudes spread over more than 6 orders.
+        ``"auto"`` when the smallest is below ``SPREAD = 1e-4`` times the largest.
     t0 : float
         Starting phase; the multipliers do not depend on it.
     keep_factors : bool
@@ -790,7 +807,7 @@ def floquet_batch(
     period: float,
     *,
     n: int,
-    method: str = "magnus4",
+    method: str = DEFAULT_METHOD,
     steps: int | None = None,
     edges: Sequence[float] | None = None,
     schur: bool | str = "auto",

@@ -178,7 +178,7 @@ class PeriodicSystem:
         return self.sample(t)
 
     def trace_integral(self, t0: float = 0.0, nodes_per_interval: int = 8,
-                       intervals: int = 64) -> float:
+                       intervals: int = 16) -> float:
         """``int_{t0}^{t0+T} tr A(t) dt`` by composite Gauss-Legendre quadrature split at the edges."""
         grid = step_grid(self.period, intervals, self.edges, t0)
         x, w = np.polynomial.legendre.leggauss(nodes_per_interval)
