@@ -26,6 +26,7 @@ factors would exceed 1 GB (Hsu's 2nd-order method at n = 80).
 from __future__ import annotations
 
 import argparse
+import inspect
 import os
 import platform
 import sys
@@ -143,6 +144,7 @@ def main(argv=None) -> int:
     header = f"{'n':>3} {'method':<9} {'steps':>6} {'time [s]':>9} {'speed-up':>9} {'mult. error':>12} {'status':>6}"
     print(header)
     print("-" * len(header))
+    default = inspect.signature(fb.floquet).parameters["method"].default
     steps_seen: dict[str, int] = {}
     for n in args.sizes:
         A = make_system(n)
@@ -162,7 +164,8 @@ def main(argv=None) -> int:
                 t, res = best_time(lambda: fb.floquet(sysn, method=method), args.repeat)
             err = multiplier_error(res.multipliers, lam_b)
             steps_seen[method] = res.steps
-            print(f"{n:>3} {method:<9} {res.steps:>6} {t:9.4f} {tb / t:9.2f} {err:12.2e} {res.status:>6}")
+            mark = "   <- default method" if method == default else ""
+            print(f"{n:>3} {method:<9} {res.steps:>6} {t:9.4f} {tb / t:9.2f} {err:12.2e} {res.status:>6}{mark}")
         print()
     print("speed-up = baseline time / method time (> 1: faster than the baseline);")
     print("mult. error = max |lambda - lambda_baseline| / |lambda_baseline|, default settings (steps=None).")

@@ -67,11 +67,12 @@ def test_convergence_order(smooth, method, order, steps):
 
 def test_default_method_reaches_1e9_without_steps(smooth):
     # The promise: with steps=None the multipliers of smooth problems are good to
-    # about 1e-9 relative. Measured 1.8e-9 (magnus4) on this problem; tolerance 3e-9.
+    # about 1e-9 relative. Measured 1.5e-9 (magnus4) and 1.9e-9 (magnus6) on this problem;
+    # tolerance 3e-9. Whatever the default method is, it must keep the promise.
     sys, Qref = smooth
     want = np.linalg.eigvals(Qref)
     res = fb.floquet(sys)
-    assert res.method == "magnus4" and res.status == 0, res.message
+    assert res.method in fb.METHODS and res.status == 0, res.message
     err = np.max(np.abs(match(res.multipliers, want) - want) / np.abs(want))
     assert err < 3e-9
     # the evidence on the result does not understate the error

@@ -24,8 +24,8 @@ def test_registry_lists_the_methods():
 
 def test_callable_and_system_forms_agree():
     f = lambda t: np.array([[0.0, 1.0], [-(2.0 - 0.4 * np.cos(2 * t)), -0.1]])
-    r1 = fb.floquet(f, np.pi, steps=256)
-    r2 = fb.floquet(fb.PeriodicSystem(f, np.pi), steps=256)
+    r1 = fb.floquet(f, np.pi, method="magnus4", steps=256)
+    r2 = fb.floquet(fb.PeriodicSystem(f, np.pi), method="magnus4", steps=256)
     np.testing.assert_allclose(r1.monodromy, r2.monodromy, rtol=1e-14, atol=1e-15)
     assert r1.system.period == np.pi and r1.steps == 256 and r1.method == "magnus4"
     assert r1.nfev > 0
