@@ -264,9 +264,11 @@ def _matrix_change(Q: np.ndarray, Qc: np.ndarray) -> np.ndarray:
     comparison) it is not fooled by defective multipliers at a stability boundary nor by
     multipliers far below the largest one (those are taken care of by periodic deflation).
     """
-    num = np.linalg.norm(Q - Qc, axis=(-2, -1))
-    den = np.maximum(np.linalg.norm(Q, axis=(-2, -1)), 1e-300)
-    return num / den
+    with np.errstate(over="ignore", invalid="ignore"):
+        num = np.linalg.norm(Q - Qc, axis=(-2, -1))
+        den = np.maximum(np.linalg.norm(Q, axis=(-2, -1)), 1e-300)
+        out = num / den
+    return np.where(np.isfinite(out), out, np.inf)
 
 
 # -------------------------------------------------------------------------------------------
@@ -504,7 +506,8 @@ def _resolve(F, grid, V, s0, period, samples=None) -> np.ndarray:
     Works on leading batch axes (``F (..., N, n, n)``, ``V (..., n, k)``, ``s0 (..., k)``).
     """
     modes = _modes_from(F, grid, V, s0, period, samples)
-    j = modes.harmonic_numbers[np.argmax(modes.harmonic_power, axis=-1)]
+    power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
+    j = modes.harmonic_numbers[np.argmax(power, axis=-1)]
     return s0 + 2j * np.pi * j / period
 
 
@@ -567,6 +570,7 @@ def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(),
     return F, grid, nfev
 
 
+@np.errstate(over="ignore", invalid="ignore")
 def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
                   fixed: bool, refine: bool):
     """Run a fixed-step method at a step count that meets ``rtol``, with evidence.
@@ -602,8 +606,12 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
         Qc, steps_c, N = Q, grid.size - 1, N_new
 
 
+@np.errstate(over="ignore", invalid="ignore")
 def _spectrum(F, Q, schur, chunks):
     """Multipliers (sorted) and eigenvectors of Q, using periodic Schur when asked or needed."""
+    if not np.all(np.isfinite(Q)):  # overflow: reported through status, never raised
+        n = Q.shape[-1]
+        return np.full(n, np.inf + 0j), np.eye(n, dtype=complex), False
     lam, V = scipy.linalg.eig(Q)
     used = False
     mags = np.abs(lam)
@@ -619,14 +627,16 @@ def _spectrum(F, Q, schur, chunks):
     return lam[order], V[:, order], used
 
 
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
             estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None):
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / period
     n = Q.shape[0]
-    if resolved is not None:
+    finite = bool(np.all(np.isfinite(lam)))
+    if resolved is not None and finite:
         s, rule = resolved, RULE
-    elif resolve and F is not None:
+    elif resolve and F is not None and finite:
         s = _resolve(F, grid, V, s0, period)
         rule = RULE
     else:
@@ -905,7 +915,8 @@ def floquet_batch(
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / T
     if resolve:
-        s_res = _resolve(F, grid, V, s0, T)
+        with np.errstate(all="ignore"):
+            s_res = _resolve(F, grid, V, s0, T)
     else:
         s_res = s0
     elapsed = (time.perf_counter() - t_start) / max(P, 1)
