@@ -8,10 +8,12 @@ from .assembly import FEModel, fe_model, tension_per_omega2
 from .eccentricity import CoupledFrequencies, coupled_frequencies_vs_x_theta, critical_eccentricity
 from .generalized import GeneralizedStructure, generalized, uncoupled_basis
 from .modes import FanResult, ModesResult, fan_plot, modes
+from .sensitivity import STUDIES, SensitivityResult, sensitivity
 
 __all__ = [
     "FEModel", "fe_model", "tension_per_omega2",
     "ModesResult", "modes", "FanResult", "fan_plot",
     "GeneralizedStructure", "generalized", "uncoupled_basis",
     "critical_eccentricity", "coupled_frequencies_vs_x_theta", "CoupledFrequencies",
+    "sensitivity", "SensitivityResult", "STUDIES",
 ]
