@@ -50,6 +50,10 @@ _EXPORTS: dict[str, str] = {
     "critical_eccentricity": "structure",
     "coupled_frequencies_vs_x_theta": "structure",
     "sensitivity": "structure",
+    "SensitivityResult": "structure",
+    "fan_plot": "structure",
+    "FanResult": "structure",
+    "CoupledFrequencies": "structure",
     # aerodynamics and the blade's periodic system
     "aero_coefficients": "aero",
     "AeroCoefficients": "aero",
