@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -264,28 +265,27 @@ def _error_text(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
+@functools.lru_cache(maxsize=256)
+def _shared(name: str) -> bool:
+    """Whether case parameter ``name`` belongs to the tables one ``build_batch`` shares."""
+    from .blade import Case
+
+    table, _ = Case.owner(name)
+    return table in _SHARED_TABLES or table is None
+
+
 def _group_key(spec: _Spec, point: Mapping[str, Any]) -> tuple:
     """Points with equal keys share structure and ``mu``: one ``build_batch`` builds them."""
     if not spec.is_case:
         return ()
-    from .blade import Case
-
-    out = []
-    for name in spec.names:
-        table, _ = Case.owner(name)
-        if table in _SHARED_TABLES or table is None:
-            out.append((name, point[name]))
-    return tuple(out)
+    return tuple((name, point[name]) for name in spec.names if _shared(name))
 
 
 def _split(spec: _Spec, point: Mapping[str, Any]) -> tuple[dict, dict]:
     """(shared, per-point) parts of a point of a case sweep: structure and mu, the rest."""
-    from .blade import Case
-
     s, a = {}, {}
     for k, v in point.items():
-        table, _ = Case.owner(k)
-        (s if table in _SHARED_TABLES or table is None else a)[k] = v
+        (s if _shared(k) else a)[k] = v
     return s, a
 
 
@@ -650,7 +650,7 @@ def _dask_pending(client) -> int:
 def stability_map(target, executor=None, *, out: str | os.PathLike | None = None,
                   resume: bool = True, batch_size: int = 128, progress: bool | None = None,
                   method: str | None = None, steps: int | None = None, retries: int = 2,
-                  frozen_samples: int = 48, workers: int | None = None,
+                  frozen_samples: int = 36, workers: int | None = None,
                   rtol: float | None = None, floquet_options: Mapping[str, Any] | None = None,
                   max_pending: int | None = None, **axes: Any) -> "MapResult":
     """Floquet stability over a grid of parameters.

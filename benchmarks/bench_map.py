@@ -1,0 +1,133 @@
+"""Benchmark: a (mu, kappa) stability map of the CH-34 blade, 3 bending + 2 torsion modes.
+
+Measures, in the same run:
+
+1. the map in-process (batched: one ``build_batch`` + ``floquet_batch`` per mu row);
+2. the baseline: a per-point loop of ``fb.floquet(fb.build_system(case, mu, kappa),
+   method="scipy")`` (``scipy.integrate.solve_ivp``, DOP853, the engine's reference
+   tolerances), timed on a sample of points spread over the grid and extrapolated to the
+   grid; the sample's spectral radii are compared with the map's;
+3. the same map on a Dask ``LocalCluster`` of 1, 2, ... worker processes (one thread each),
+   after a warm-up so that workers have imported the library.
+
+Prints the times and the ratios: batched speed-up over the per-point scipy loop, and the
+Dask speed-up per worker count. Time numpy with ``OPENBLAS_CORETYPE`` and
+``OPENBLAS_L2_SIZE`` unset, in this command only::
+
+    env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_NUM_THREADS=1 python benchmarks/bench_map.py
+
+Options: ``--n 101`` grid points per axis, ``--sample 3`` scipy points, ``--workers 1,2``
+(``0`` skips Dask), ``--case`` (default ``cases/ch34.toml``, else the bundled uniform blade),
+``--method magnus6 --steps 64`` (fixed steps without the step-halving check; pass
+``--refine`` to keep it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import floquet_blade as fb
+from floquet_blade.errors import AccuracyWarning
+from floquet_blade.floquet import floquet
+from floquet_blade.model import build_system
+
+HERE = Path(__file__).resolve().parent
+DEFAULT_CASE = HERE.parent / "cases" / "ch34.toml"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default=None, help="case file (default cases/ch34.toml)")
+    ap.add_argument("--n", type=int, default=101, help="points per axis (default 101)")
+    ap.add_argument("--mu", default="0:1.2", help="mu range start:stop (default 0:1.2)")
+    ap.add_argument("--kappa", default="0.3:0.7", help="kappa range (default 0.3:0.7)")
+    ap.add_argument("--sample", type=int, default=3, help="points of the scipy loop")
+    ap.add_argument("--workers", default="1,2", help="Dask worker counts, comma-separated; 0: none")
+    ap.add_argument("--method", default="magnus6")
+    ap.add_argument("--steps", type=int, default=64)
+    ap.add_argument("--refine", action="store_true", help="keep the step-halving accuracy check")
+    ap.add_argument("--batch-size", type=int, default=128)
+    args = ap.parse_args(argv)
+
+    warnings.simplefilter("ignore", AccuracyWarning)
+    path = Path(args.case) if args.case else (DEFAULT_CASE if DEFAULT_CASE.exists() else None)
+    case = fb.load_case(path if path else "uniform").with_(bending_modes=3, torsion_modes=2)
+    m0, m1 = (float(x) for x in args.mu.split(":"))
+    k0, k1 = (float(x) for x in args.kappa.split(":"))
+    mu = np.linspace(m0, m1, args.n)
+    kappa = np.linspace(k0, k1, args.n)
+    opts = dict(method=args.method, steps=args.steps, batch_size=args.batch_size,
+                progress=False, floquet_options={} if args.refine else {"refine": False})
+    print(f"case {case.name} ({path or 'bundled uniform: cases/ch34.toml not found'}), "
+          f"{case.model.bending_modes} bending + {case.model.torsion_modes} torsion modes, "
+          f"{case.model.elements} elements; grid {args.n} x {args.n} = {args.n ** 2} points; "
+          f"{args.method}, {args.steps} steps/rev, refine={args.refine}; "
+          f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, "
+          f"{os.cpu_count()} CPUs")
+
+    fb.generalized(case)  # the structure is shared by every point (cached)
+    fb.stability_map(case, mu=mu[:1], kappa=kappa[:2], **opts)  # warm-up (imports, caches)
+
+    t = time.perf_counter()
+    m = fb.stability_map(case, mu=mu, kappa=kappa, **opts)
+    t_map = time.perf_counter() - t
+    per_pt = t_map / m.spectral_radius.size
+    print(f"\nin-process map:   {t_map:8.2f} s  ({1e3 * per_pt:.2f} ms/point; "
+          f"{int(m.stable.sum())} stable, {int(m.failed.sum())} failed, "
+          f"{int((m.status == 'inaccurate').sum())} flagged inaccurate)")
+
+    # baseline: per-point scipy solve_ivp loop on a sample spread over the grid
+    rng = np.random.default_rng(0)
+    idx = [(int(i), int(j)) for i, j in zip(rng.integers(0, args.n, args.sample),
+                                              rng.integers(0, args.n, args.sample))]
+    times, devs = [], []
+    for i, j in idx:
+        t = time.perf_counter()
+        r = floquet(build_system(case, mu=mu[i], kappa=kappa[j]), method="scipy")
+        times.append(time.perf_counter() - t)
+        devs.append(abs(m.spectral_radius[i, j] / r.spectral_radius - 1))
+        print(f"  scipy point mu={mu[i]:.3f} kappa={kappa[j]:.3f}: {times[-1]:6.2f} s, "
+              f"|lambda| {r.spectral_radius:.6g} (map {m.spectral_radius[i, j]:.6g})")
+    t_loop = float(np.mean(times)) * m.spectral_radius.size
+    print(f"per-point scipy loop (extrapolated from {len(idx)} points): {t_loop:8.1f} s")
+    print(f"largest relative difference of the spectral radius, map vs scipy: {max(devs):.2e}")
+
+    rows = [("in-process batched map", t_map, t_loop / t_map)]
+    workers = [int(w) for w in args.workers.split(",") if int(w) > 0]
+    dask_times = {}
+    if workers:
+        from dask.distributed import Client, LocalCluster
+
+        for w in workers:
+            with LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
+                              dashboard_address=None) as cluster, Client(cluster) as client:
+                fb.stability_map(case, executor=client, mu=mu[:w], kappa=kappa[:2], **opts)
+                t = time.perf_counter()
+                md = fb.stability_map(case, executor=client, mu=mu, kappa=kappa, **opts)
+                dask_times[w] = time.perf_counter() - t
+            same = np.array_equal(md.spectral_radius, m.spectral_radius, equal_nan=True)
+            print(f"Dask {w} worker(s): {dask_times[w]:8.2f} s  (same map as in-process: {same})")
+            rows.append((f"Dask, {w} worker(s)", dask_times[w], t_loop / dask_times[w]))
+
+    print("\n| run | time (s) | speed-up over per-point scipy loop |")
+    print("|---|---|---|")
+    for name, tt, ratio in rows:
+        print(f"| {name} | {tt:.2f} | {ratio:.0f}x |")
+    if dask_times:
+        base = dask_times[min(dask_times)]
+        for w, tt in sorted(dask_times.items()):
+            print(f"Dask speed-up {min(dask_times)} -> {w} workers: {base / tt:.2f}x "
+                  f"(ideal {w / min(dask_times):.0f}x)")
+    print(f"ratio batched / per-point scipy loop: {t_loop / t_map:.0f}x (goal >= 50x); "
+          f"in-process {t_map:.1f} s (goal < 20 s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
