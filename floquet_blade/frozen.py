@@ -13,14 +13,10 @@ is one continuous branch and plots show curves rather than scrambled points.
 
 from __future__ import annotations
 
-import sys as _sys
-import types as _types
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-
 from .errors import InputError
 
 __all__ = ["frozen", "FrozenResult"]
@@ -99,6 +95,8 @@ def _check_times(t: Any, field: str = "t") -> np.ndarray:
 
 def _track(eigs: np.ndarray) -> np.ndarray:
     """Reorder each row of ``eigs`` (m, n) so that columns are continuous branches."""
+    from scipy.optimize import linear_sum_assignment
+
     out = np.empty_like(eigs)
     out[0] = np.sort_complex(eigs[0])
     for i in range(1, eigs.shape[0]):
@@ -257,14 +255,3 @@ def frozen(sys: Any, t: Any = None, *, samples: int = 72, track: bool = True) ->
     eigs = _track(eigs) if track else np.sort_complex(eigs)
     return FrozenResult(t=tt, eigenvalues=eigs, system=sys, tracked=bool(track))
 
-
-# ``floquet_blade.frozen`` is both this module and its main function. Importing the module
-# (``from floquet_blade.frozen import ...``, doctest collection) makes Python set the
-# package attribute ``frozen`` to the module, shadowing the lazily exported function; a
-# callable module keeps ``fb.frozen(sys, t)`` working either way.
-class _CallableModule(_types.ModuleType):
-    def __call__(self, *args: Any, **kwargs: Any) -> FrozenResult:
-        return frozen(*args, **kwargs)
-
-
-_sys.modules[__name__].__class__ = _CallableModule
