@@ -135,3 +135,12 @@ def test_scipy_reference_method_options():
     b = fb.floquet(sys, method="magnus6", steps=256)
     np.testing.assert_allclose(a.monodromy, b.monodromy, rtol=1e-10, atol=1e-12)
     assert a.refinement_error is None and a.method == "scipy"
+
+
+@pytest.mark.xfail(strict=True, reason="floquet._finish formats 'checks passed (, Liouville ...)' when there is "
+                   "no refinement estimate (method='scipy' or refine=False)")
+@pytest.mark.parametrize("kwargs", [{"method": "scipy"}, {"steps": 64, "refine": False}])
+def test_message_without_refinement_is_well_formed(kwargs):
+    res = fb.floquet(damped_mathieu(), **kwargs)
+    assert res.status == 0
+    assert "(," not in res.message and "Liouville" in res.message
