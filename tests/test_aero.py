@@ -319,3 +319,16 @@ def test_named_coefficients_and_plot():
     flap_only = aero_coefficients(case, psi=PSI, structure=RigidBlade(0.3048))
     with pytest.raises(CaseError):
         flap_only.q11
+
+
+def test_ch34_trends_reported_by_ja():
+    """JA Figs. 5, 7 (text): with kappa = 0.5, q11 is a negative feathering spring in the
+    reversed-flow region that grows with mu, and P11 varies more with azimuth as mu grows.
+    Qualitative (the seed's figures are not readable numerically)."""
+    case = fb.load_case("ch34")
+    co = aero_coefficients(case, mu=[0.22, 0.4, 0.6, 0.8], psi=PSI)
+    q_min = co.q11.min(axis=1)
+    assert np.all(q_min < 0) and np.all(np.diff(q_min) < 0)
+    assert np.all(co.q11 <= 1e-12 * np.abs(q_min).max())
+    spread = co.P11.max(axis=1) / co.P11.min(axis=1)
+    assert np.all(np.diff(spread) > 0)
