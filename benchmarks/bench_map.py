@@ -19,7 +19,8 @@ Dask speed-up per worker count. Time numpy with ``OPENBLAS_CORETYPE`` and
 Options: ``--n 101`` grid points per axis, ``--sample 3`` scipy points, ``--workers 1,2``
 (``0`` skips Dask), ``--case`` (default ``cases/ch34.toml``, else the bundled uniform blade),
 ``--method magnus6 --steps 64`` (fixed steps without the step-halving check; pass
-``--refine`` to keep it).
+``--refine`` to keep it), ``--schur off`` (eigenvalues of the product [Q]; ``auto`` is the
+engine's default periodic Schur path).
 """
 
 from __future__ import annotations
@@ -53,6 +54,9 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=64)
     ap.add_argument("--refine", action="store_true", help="keep the step-halving accuracy check")
     ap.add_argument("--batch-size", type=int, default=128)
+    ap.add_argument("--schur", default="off", choices=("off", "auto"),
+                    help="periodic Schur eigenvalues of [Q] (engine default auto; off: eig of "
+                         "the product, enough for the spectral radius)")
     args = ap.parse_args(argv)
 
     warnings.simplefilter("ignore", AccuracyWarning)
@@ -63,11 +67,13 @@ def main(argv=None) -> int:
     mu = np.linspace(m0, m1, args.n)
     kappa = np.linspace(k0, k1, args.n)
     opts = dict(method=args.method, steps=args.steps, batch_size=args.batch_size,
-                progress=False, floquet_options={} if args.refine else {"refine": False})
+                progress=False,
+                floquet_options={"refine": bool(args.refine),
+                                 "schur": "auto" if args.schur == "auto" else False})
     print(f"case {case.name} ({path or 'bundled uniform: cases/ch34.toml not found'}), "
           f"{case.model.bending_modes} bending + {case.model.torsion_modes} torsion modes, "
           f"{case.model.elements} elements; grid {args.n} x {args.n} = {args.n ** 2} points; "
-          f"{args.method}, {args.steps} steps/rev, refine={args.refine}; "
+          f"{args.method}, {args.steps} steps/rev, refine={args.refine}, schur={args.schur}; "
           f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, "
           f"{os.cpu_count()} CPUs")
 

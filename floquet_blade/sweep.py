@@ -407,6 +407,8 @@ def _fill(rec, j: int, res, kinds, nmax: int, weights=None) -> None:
 
 
 def _frozen(rec, js: list[int], system: _System, nf: int) -> None:
+    if nf == 0:  # frozen-azimuth comparison not asked for
+        return
     t = system.period * np.arange(nf) / nf
     if system.edges:
         e = np.asarray(system.edges)
@@ -691,7 +693,8 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
     retries : int
         Dask retries of a batch whose worker was lost.
     frozen_samples : int
-        Azimuths per period of the frozen-azimuth check.
+        Azimuths per period of the frozen-azimuth check (plus both sides of every step
+        edge, e.g. the reversed-flow boundaries); 0 skips it (``frozen_max_real`` NaN).
     workers : int, optional
         Worker count for ``"processes"`` and ``"dask"`` (default: the CPU count).
     max_pending : int, optional
@@ -730,7 +733,7 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
     if not is_case and not callable(target):
         raise InputError("target", type(target).__name__,
                          "a Case or a callable factory(**params) -> PeriodicSystem")
-    for k, v, lo in (("batch_size", batch_size, 1), ("frozen_samples", frozen_samples, 1),
+    for k, v, lo in (("batch_size", batch_size, 1), ("frozen_samples", frozen_samples, 0),
                      ("retries", retries, 0)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise InputError(k, v, f"an integer >= {lo}")
