@@ -508,9 +508,12 @@ class AeroCoefficients:
             ax.grid(True, alpha=0.3)
         for ax in axes.flat[len(names):]:
             ax.set_visible(False)
-        for ax in axes[-1]:
-            ax.set_xlabel("azimuth psi (deg)")
-            ax.set_xticks(np.arange(0, 361, 90))
+        for col in range(ncol):                      # label the lowest visible axes
+            vis = [ax for ax in axes[:, col] if ax.get_visible()]
+            if vis:
+                vis[-1].xaxis.set_tick_params(labelbottom=True)
+                vis[-1].set_xlabel("azimuth psi (deg)")
+                vis[-1].set_xticks(np.arange(0, 361, 90))
         axes.flat[0].legend(fontsize=8)
         fig.suptitle(f"{self.case.name}: generalized aerodynamic coefficients "
                      f"(kappa = {self.case.kappa:g}, x_ea = {self.case.x_ea:g})")
