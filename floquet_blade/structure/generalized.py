@@ -120,6 +120,7 @@ class GeneralizedStructure:
     def table(self, digits: int = 4) -> str:
         """The generalized mass, damping and stiffness tables (CR-2379 Tables 4a, 4b, 5)."""
         def fmt(A, title):
+            A = np.where(np.abs(A) < 1e-12 * max(np.max(np.abs(A)), 1e-300), 0.0, A)  # round-off
             head = " " * 6 + "".join(f"{lab:>13}" for lab in self.labels)
             rows = [f"{lab:>6}" + "".join(f"{v:13.{digits}e}" for v in row)
                     for lab, row in zip(self.labels, A)]
