@@ -209,13 +209,14 @@ class BladeBatch:
     def __len__(self) -> int:
         return len(self.cases)
 
-    def floquet(self, method: str = "magnus4", **options: Any) -> list:
-        """Floquet results of every point (``fb.floquet_batch``)."""
+    def floquet(self, method: str | None = None, **options: Any) -> list:
+        """Floquet results of every point (``fb.floquet_batch``; ``method=None``: its default)."""
         from .floquet import floquet_batch
 
         options.setdefault("steps", self.steps)
-        return floquet_batch(self.A_batch, self.period, n=self.n, method=method,
-                             edges=self.edges, **options)
+        if method is not None:
+            options["method"] = method
+        return floquet_batch(self.A_batch, self.period, n=self.n, edges=self.edges, **options)
 
 
 _STRUCTURAL_TABLES = ("rotor", "blade", "model")
@@ -668,7 +669,7 @@ def frozen_azimuth(case: Case, mu: float | None = None, kappa: float | None = No
 
 
 def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
-            structure=None, frozen_points: int = 145, method: str = "magnus4",
+            structure=None, frozen_points: int = 145, method: str | None = None,
             steps: int | None = None, gauss_points: int | None = None,
             **floquet_options: Any) -> BladeFloquetResult:
     """Floquet stability of the blade, with the frozen-azimuth roots beside it.
@@ -684,7 +685,7 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
     frozen_points : int
         Azimuths of the frozen-azimuth roots over one revolution.
     method, steps, **floquet_options
-        Passed to :func:`floquet_blade.floquet`.
+        Passed to :func:`floquet_blade.floquet` (``method=None``: the engine's default).
     gauss_points : int, optional
         Spanwise Gauss points per interval.
 
@@ -717,7 +718,9 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
     structure = _structure(case, structure)
     asm = _Assembler([case], structure, gauss_points=gauss_points)
     sys = _system(asm, case)
-    res = floquet(sys, method=method, steps=steps, **floquet_options)
+    if method is not None:
+        floquet_options["method"] = method
+    res = floquet(sys, steps=steps, **floquet_options)
     n = asm.n
     kinds = tuple(structure.kinds)
     shares = None

@@ -158,7 +158,8 @@ def _match_err(a, b):
 
 def test_convergence_with_steps(uniform):
     case = uniform.with_(mu=0.45, kappa=0.45)
-    lam = [analyze(case, steps=n, refine=False, warn=False).multipliers for n in (200, 400, 800)]
+    lam = [analyze(case, method="magnus4", steps=n, refine=False, warn=False).multipliers
+           for n in (200, 400, 800)]
     e1, e2 = _match_err(lam[0], lam[2]), _match_err(lam[1], lam[2])
     assert e2 < e1 / 8            # 4th-order Magnus: halving h cuts the error ~16x
     assert e2 < 1e-6

@@ -33,8 +33,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--kappa", type=float, default=None,
                    help="EA to reversed-flow centre of pressure, chords: x_ea = 0.75 - kappa "
                         "(default: the case's)")
-    p.add_argument("--method", default="magnus4", choices=METHODS,
-                   help="integrator of the transition matrix (default: %(default)s)")
+    p.add_argument("--method", default=None, choices=METHODS,
+                   help="integrator of the transition matrix (default: the engine's)")
     p.add_argument("--steps", type=int, default=None,
                    help="steps per revolution (default: automatic, refined to 1e-9)")
     p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
