@@ -144,3 +144,30 @@ def test_message_without_refinement_is_well_formed(kwargs):
     res = fb.floquet(damped_mathieu(), **kwargs)
     assert res.status == 0
     assert "(," not in res.message and "Liouville" in res.message
+
+
+@pytest.mark.xfail(strict=True, reason="PeriodicSystem._clean_edges drops an edge at t = 0 (mod period), so with "
+                   "t0 != 0 a jump at the period boundary falls inside a step")
+def test_edge_at_the_period_boundary_is_kept_when_t0_is_not_zero():
+    # The piecewise-constant A jumps at tau = 1.1 and at 0 = 2 pi. Starting at t0 = 0.5
+    # both jumps lie inside [t0, t0 + T]; with both on step edges [Q(t0)] is a product of
+    # exact exponentials and its multipliers equal those of expm(A2 (T - tau)) expm(A1 tau).
+    f, A1, A2, tau, T = piecewise_constant()
+    want = np.linalg.eigvals(sl.expm(A2 * (T - tau)) @ sl.expm(A1 * tau))
+    sys = fb.PeriodicSystem(f, T, check=False, edges=[0.0, tau])
+    res = fb.floquet(sys, method="magnus4", steps=64, refine=False, t0=0.5)
+    np.testing.assert_allclose(np.sort_complex(res.multipliers), np.sort_complex(want), rtol=1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason="with the jump at 0 dropped (see above) and t0 = 0.5, the automatic steps "
+                   "report status 0 and error_estimate 7.7e-10 while [Q] is wrong by 3.6e-5")
+def test_unflagged_jump_is_accurate_or_flagged():
+    # A result must be right to its own estimate, or say it is not (issue 2: "a result that
+    # fails its own check says so").
+    f, A1, A2, tau, T = piecewise_constant()
+    Q0 = sl.expm(A2 * (T - tau)) @ sl.expm(A1 * tau)
+    # transition matrix from t0 = 0.5: Phi(0.5 + T, 0.5) = E1(0.5) Q0 E1(-0.5) (A = A1 on [0, 0.5])
+    Q = sl.expm(A1 * 0.5) @ Q0 @ sl.expm(-A1 * 0.5)
+    res = fb.floquet(fb.PeriodicSystem(f, T, check=False, edges=[tau]), method="magnus6", t0=0.5, warn=False)
+    err = np.linalg.norm(res.monodromy - Q) / np.linalg.norm(Q)
+    assert res.status == 1 or err <= 10 * res.error_estimate
