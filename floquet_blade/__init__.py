@@ -70,6 +70,8 @@ _EXPORTS: dict[str, str] = {
     # sweeps
     "stability_map": "sweep",
     "MapResult": "sweep",
+    "eccentricity_check": "sweep",
+    "EccentricityCheck": "sweep",
     # errors
     "FloquetBladeError": "errors",
     "InputError": "errors",

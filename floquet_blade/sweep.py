@@ -1215,11 +1215,12 @@ class MapResult:
                 val, fz = val.T, fz.T
             x, y = self.axes[xn], self.axes[yn]
             finite = val[np.isfinite(val)]
-            lim = float(np.max(np.abs(finite))) if finite.size else 1.0
-            lim = max(lim, 1e-12)
+            # each side of the boundary spans its own colour range (stable blue, unstable red)
+            lo = min(float(finite.min()) if finite.size else -1.0, level - 1e-12)
+            hi = max(float(finite.max()) if finite.size else 1.0, level + 1e-12)
             cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.6")
             mesh = ax.pcolormesh(x, y, np.ma.masked_invalid(val).T, shading="nearest", cmap=cmap,
-                                 norm=TwoSlopeNorm(vcenter=level, vmin=-lim, vmax=lim))
+                                 norm=TwoSlopeNorm(vcenter=level, vmin=lo, vmax=hi))
             fig.colorbar(mesh, ax=ax, label=label)
             handles = []
             from matplotlib.lines import Line2D
@@ -1236,7 +1237,7 @@ class MapResult:
                                    linestyles="--")
                     handles.append(Line2D([], [], color="C2", lw=1.5, ls="--",
                                           label="frozen-azimuth boundary"))
-                ax.legend(handles=handles, loc="upper right", fontsize="small")
+                ax.legend(handles=handles, loc="best", fontsize="small", framealpha=0.8)
             ax.set_xlabel(xn)
             ax.set_ylabel(yn)
         else:

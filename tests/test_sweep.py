@@ -362,3 +362,18 @@ def test_a_lost_dask_worker_costs_only_a_retry(tmp_path):
             assert np.array_equal(getattr(m, k), getattr(ref, k), equal_nan=True)
     finally:
         cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+def test_progress_bar_counts_every_point(capsys):
+    m = fb.stability_map(mathieu, a=[0.5, 1.0, 2.0], q=[0.2, 0.4], progress=True, batch_size=2,
+                         **STEPS)
+    err = capsys.readouterr().err
+    assert "stability map" in err and "/6" in err and not m.failed.any()
+    fb.stability_map(mathieu, a=[0.5], q=[0.2], progress=False, **STEPS)
+    assert capsys.readouterr().err == ""
+
+
+def test_exported_names():
+    assert fb.stability_map is fb.sweep.stability_map
+    assert fb.eccentricity_check is fb.sweep.eccentricity_check
+    assert fb.MapResult is MapResult

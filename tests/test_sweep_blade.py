@@ -23,7 +23,7 @@ import pytest
 import floquet_blade as fb
 from floquet_blade import cli
 from floquet_blade.model import analyze
-from floquet_blade.sweep import MapResult, eccentricity_check
+from floquet_blade.sweep import MapResult
 
 STEPS = 256
 
@@ -95,7 +95,7 @@ def test_blade_map_round_trip_and_plot(case, small_map, tmp_path):
 
 def test_houbolt_brooks_goes_unstable_near_its_critical_eccentricity(case):
     c = case.with_(mu=0.3, kappa=0.5)
-    chk = eccentricity_check(c, np.linspace(0.0, 0.2, 9), steps=512, progress=False)
+    chk = fb.eccentricity_check(c, np.linspace(0.0, 0.2, 9), steps=512, progress=False)
     xc = chk.critical["FE"]
     assert set(chk.critical) >= {"2-mode", "FE"}
     assert xc == pytest.approx(fb.critical_eccentricity(c, None, None))
