@@ -144,7 +144,10 @@ class BladeProperties:
     GJ : float or tuple
         Torsional stiffness (N m^2).
     I_theta : float or tuple
-        Sectional polar mass moment of inertia about the elastic axis per unit span (kg m).
+        Sectional polar mass moment of inertia per unit span (kg m) about the section's
+        centre of mass: the inertia about the elastic axis is ``I_theta + m x_theta^2``,
+        whose second term the Houbolt-Brooks equations drop (MODEL.md section 2; this is
+        what makes their mass matrix singular at ``m x_theta^2 = I_theta``).
     chord : float or tuple
         Chord ``c`` (m).
     x_theta : float or tuple

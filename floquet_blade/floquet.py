@@ -63,6 +63,7 @@ DEFAULT_RTOL = 1e-9
 #: a result whose checks exceed this is flagged (status 1)
 CHECK_TOL = 1e-6
 MAX_STEPS = 2 ** 16
+EPS = float(np.finfo(float).eps)
 
 _GL2 = np.array([0.5 - math.sqrt(3) / 6, 0.5 + math.sqrt(3) / 6])
 _GL3 = np.array([0.5 - math.sqrt(15) / 10, 0.5, 0.5 + math.sqrt(15) / 10])
@@ -441,25 +442,29 @@ class FloquetResult:
 # modes and exponent resolution
 # -------------------------------------------------------------------------------------------
 def _sample_indices(grid: np.ndarray, samples: int) -> np.ndarray:
-    """Every ``L``-th step boundary, ``L = max(1, N // samples)`` (between ``samples`` and
-    ``2 samples`` of them), so that the segments between samples have equal step counts."""
+    """``min(samples, N)`` step boundaries spread evenly over the N steps (segments between
+    them hold ``L`` or ``L + 1`` steps)."""
     N = grid.size - 1
-    return np.arange(0, N, max(1, N // samples))
+    m = max(1, min(samples, N))
+    return np.floor(np.arange(m) * N / m + 1e-9).astype(int)
 
 
 def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
-    """``Phi(t_j) V`` at the step boundaries ``take = 0, L, 2L, ...`` (< N).
+    """``Phi(t_j) V`` at the step boundaries ``take`` (from :func:`_sample_indices`).
 
-    The ``L`` factors of each segment are multiplied in one batched tree product, then the
+    The factors of the segments are multiplied in batched tree products, then the
     segment maps are applied in turn to the real and imaginary parts of ``V`` at once.
     Works on leading batch axes: ``F (..., N, n, n)``, ``V (..., n, k)`` -> ``(..., m, n, k)``.
     """
     N, n = F.shape[-3], F.shape[-1]
     k = V.shape[-1]
-    L = int(take[1] - take[0]) if take.size > 1 else N
-    full = N // L
-    seg = F[..., : full * L, :, :].reshape(F.shape[:-3] + (full, L, n, n))
-    G = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]  # (..., full, n, n)
+    lengths = np.diff(np.concatenate([take, [N]]))
+    G = np.empty(F.shape[:-3] + (take.size, n, n), dtype=F.dtype)
+    for L in np.unique(lengths):  # one batched tree product per segment length (1 or 2)
+        sel = np.nonzero(lengths == L)[0]
+        idx = take[sel][:, None] + np.arange(L)[None, :]  # (segments, L)
+        seg = F[..., idx, :, :]  # (..., segments, L, n, n)
+        G[..., sel, :, :] = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]
     X = np.concatenate([V.real, V.imag], axis=-1)
     out = np.empty(V.shape[:-2] + (take.size, n, 2 * k))
     for i in range(take.size):
@@ -531,6 +536,11 @@ def _check_options(method: str, options: dict) -> None:
         raise InputError("options", sorted(unknown), f"known options are {sorted(_OPTIONS)}")
 
 
+def _memory_steps(n: int, batch: int = 1) -> int:
+    """Largest automatic step count whose factors fit in ``MAX_FACTOR_BYTES``."""
+    return max(16, int(MAX_FACTOR_BYTES // (8 * n * n * max(batch, 1))))
+
+
 def _opt(x):
     """A float, or None for a missing (NaN) check."""
     x = float(x)
@@ -563,10 +573,34 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
     return int(min(max(16, 4 * K, N), MAX_STEPS))
 
 
+#: steps whose factors are built at once: bounds the temporaries of the step maps
+#: (about 10 arrays of ``block x n x n``) independently of the total step count
+FACTOR_BLOCK = 256
+#: a refinement that would store more factor bytes than this stops and is flagged instead
+MAX_FACTOR_BYTES = 2e9
+
+
 def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(), t0=0.0):
-    """Step factors of a fixed-step method: ``(factors (..., N, n, n), grid, nfev)``."""
+    """Step factors of a fixed-step method: ``(factors (..., N, n, n), grid, nfev)``.
+
+    The factors are built ``FACTOR_BLOCK`` steps at a time into one preallocated array, so
+    the memory peak stays near that of the stored factors themselves.
+    """
     grid = step_grid(period, steps, tuple(edges), t0)
-    F, nfev = METHODS[method].step(sampler, grid)
+    step = METHODS[method].step
+    N = grid.size - 1
+    if N <= FACTOR_BLOCK:
+        F, nfev = step(sampler, grid)
+        return F, grid, nfev
+    F = None
+    nfev = 0
+    for a in range(0, N, FACTOR_BLOCK):
+        b = min(N, a + FACTOR_BLOCK)
+        Fb, k = step(sampler, grid[a:b + 1])
+        nfev += k
+        if F is None:
+            F = np.empty(Fb.shape[:-3] + (N,) + Fb.shape[-2:], dtype=Fb.dtype)
+        F[..., a:b, :, :] = Fb
     return F, grid, nfev
 
 
@@ -597,7 +631,8 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
         nfev += k
         r = (grid.size - 1) / steps_c
         change = _matrix_change(Q, Qc)
-        est = change / max(r ** order - 1.0, 1e-12)
+        # Richardson estimate, never below the round-off of N products (eps * N)
+        est = np.maximum(change / max(r ** order - 1.0, 1e-12), EPS * (grid.size - 1))
         worst = float(np.max(est))
         if fixed or worst <= rtol or N >= max_steps or not np.isfinite(worst):
             return F, grid, Q, change, est, nfev
@@ -658,9 +693,9 @@ def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, 
     if lres > rtol_check * max(1.0, n):
         problems.append(f"Liouville residual |ln det Q - int tr A| = {lres:.2e}")
     status = 1 if problems else 0
-    message = "; ".join(problems) if problems else (
-        "checks passed" + (f" (error estimate {estimate:.1e}" if estimate is not None else " (")
-        + f", Liouville {lres:.1e})")
+    checks = ([f"error estimate {estimate:.1e}"] if estimate is not None else []) + [
+        f"Liouville {lres:.1e}"]
+    message = "; ".join(problems) if problems else f"checks passed ({', '.join(checks)})"
     return FloquetResult(
         system=system, method=method, steps=grid.size - 1 if grid is not None else 0, t0=t0,
         period=period, monodromy=Q, multipliers=lam, exponents=s, exponents_principal=s0,
@@ -759,7 +794,9 @@ def floquet(
     steps = _check_steps(steps)
     system = as_system(A, period)
     T = system.period
-    all_edges = tuple(system.edges) + tuple(system._clean_edges(edges))
+    # the seam t = 0 (mod T) of a user's A(t) is always a step edge: it costs nothing when
+    # t0 = 0 and keeps a jump there (piecewise definitions) off the inside of a step
+    all_edges = (0.0,) + tuple(system.edges) + tuple(system._clean_edges(edges))
     rtol = float(options.get("rtol", DEFAULT_RTOL))
     if not (0 < rtol < 1):
         raise InputError("rtol", rtol, "a number in (0, 1)")
@@ -795,6 +832,7 @@ def floquet(
     if steps is None:
         probe = sampler(t0 + T * np.arange(64) / 64)
         nfev += 64
+        max_steps = min(max_steps, _memory_steps(system.n))
         N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
     else:
         N1 = steps
@@ -876,7 +914,7 @@ def floquet_batch(
     chunks = int(options.get("chunks", DEFAULT_CHUNKS))
     resolve = bool(options.get("resolve", True))
     helper = PeriodicSystem(lambda t: np.zeros((n, n)), T, check=False)
-    all_edges = helper._clean_edges(edges)
+    all_edges = (0.0,) + helper._clean_edges(edges)
 
     def sampler(t):
         a = np.asarray(A_batch(np.asarray(t, float)))
@@ -895,6 +933,7 @@ def floquet_batch(
     if steps is None:
         probe = sampler(t0 + T * np.arange(64) / 64)
         nfev += 64
+        max_steps = min(max_steps, _memory_steps(n, probe.shape[0]))
         N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
     else:
         N1 = steps

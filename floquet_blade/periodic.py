@@ -104,7 +104,9 @@ class PeriodicSystem:
 
     @property
     def edges(self) -> tuple[float, ...]:
-        """Kink/jump instants in ``[0, period)`` on which steps are placed."""
+        """Kink/jump instants in ``[0, period)`` on which steps are placed.
+
+        An edge at ``0`` matters when the integration starts elsewhere (``t0 != 0``)."""
         return self._edges
 
     def __repr__(self) -> str:
@@ -119,9 +121,9 @@ class PeriodicSystem:
         if not np.all(np.isfinite(e)):
             raise InputError("edges", list(e), "finite instants")
         e = np.mod(e, self._period)
-        e = np.unique(e)
         tol = 1e-12 * self._period
-        e = e[(e > tol) & (e < self._period - tol)]
+        e = np.where(e >= self._period - tol, 0.0, e)  # t = T is the edge t = 0
+        e = np.unique(e)
         if e.size > 1:
             keep = np.concatenate([[True], np.diff(e) > tol])
             e = e[keep]

@@ -24,10 +24,10 @@ def test_registry_lists_the_methods():
 
 def test_callable_and_system_forms_agree():
     f = lambda t: np.array([[0.0, 1.0], [-(2.0 - 0.4 * np.cos(2 * t)), -0.1]])
-    r1 = fb.floquet(f, np.pi, method="magnus4", steps=256)
-    r2 = fb.floquet(fb.PeriodicSystem(f, np.pi), method="magnus4", steps=256)
+    r1 = fb.floquet(f, np.pi, steps=256)
+    r2 = fb.floquet(fb.PeriodicSystem(f, np.pi), steps=256)
     np.testing.assert_allclose(r1.monodromy, r2.monodromy, rtol=1e-14, atol=1e-15)
-    assert r1.system.period == np.pi and r1.steps == 256 and r1.method == "magnus4"
+    assert r1.system.period == np.pi and r1.steps == 256 and r1.method == "magnus6"
     assert r1.nfev > 0
 
 
@@ -137,8 +137,6 @@ def test_scipy_reference_method_options():
     assert a.refinement_error is None and a.method == "scipy"
 
 
-@pytest.mark.xfail(strict=True, reason="floquet._finish formats 'checks passed (, Liouville ...)' when there is "
-                   "no refinement estimate (method='scipy' or refine=False)")
 @pytest.mark.parametrize("kwargs", [{"method": "scipy"}, {"steps": 64, "refine": False}])
 def test_message_without_refinement_is_well_formed(kwargs):
     res = fb.floquet(damped_mathieu(), **kwargs)
@@ -146,8 +144,6 @@ def test_message_without_refinement_is_well_formed(kwargs):
     assert "(," not in res.message and "Liouville" in res.message
 
 
-@pytest.mark.xfail(strict=True, reason="PeriodicSystem._clean_edges drops an edge at t = 0 (mod period), so with "
-                   "t0 != 0 a jump at the period boundary falls inside a step")
 def test_edge_at_the_period_boundary_is_kept_when_t0_is_not_zero():
     # The piecewise-constant A jumps at tau = 1.1 and at 0 = 2 pi. Starting at t0 = 0.5
     # both jumps lie inside [t0, t0 + T]; with both on step edges [Q(t0)] is a product of
@@ -159,8 +155,6 @@ def test_edge_at_the_period_boundary_is_kept_when_t0_is_not_zero():
     np.testing.assert_allclose(np.sort_complex(res.multipliers), np.sort_complex(want), rtol=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="with the jump at 0 dropped (see above) and t0 = 0.5, the automatic steps "
-                   "report status 0 and error_estimate 7.7e-10 while [Q] is wrong by 3.6e-5")
 def test_unflagged_jump_is_accurate_or_flagged():
     # A result must be right to its own estimate, or say it is not (issue 2: "a result that
     # fails its own check says so").
