@@ -105,6 +105,14 @@ def main(argv=None) -> int:
     print(f"largest relative difference of the spectral radius, map vs scipy: {max(devs):.2e}")
 
     rows = [("in-process batched map", t_map, t_loop / t_map)]
+    nthr = os.cpu_count() or 1
+    if nthr > 1:
+        t = time.perf_counter()
+        mt = fb.stability_map(case, executor="threads", workers=nthr, mu=mu, kappa=kappa, **opts)
+        t_thr = time.perf_counter() - t
+        same = np.array_equal(mt.spectral_radius, m.spectral_radius, equal_nan=True)
+        print(f"in-process, {nthr} threads: {t_thr:8.2f} s  (same map: {same})")
+        rows.append((f"in-process, {nthr} threads", t_thr, t_loop / t_thr))
     workers = [int(w) for w in args.workers.split(",") if int(w) > 0]
     dask_times = {}
     if workers:

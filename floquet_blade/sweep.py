@@ -593,6 +593,10 @@ def _make_executor(executor, workers: int | None, retries: int):
     ncpu = os.cpu_count() or 1
     if executor is None or executor in ("inprocess", "in-process", "serial"):
         return _InProcess(), 1, lambda: None
+    if executor == "threads":
+        n = workers or ncpu
+        ex = cf.ThreadPoolExecutor(max_workers=n)
+        return ex, 2 * n, lambda: ex.shutdown(wait=True, cancel_futures=True)
     if executor == "processes":
         n = workers or ncpu
         ex = cf.ProcessPoolExecutor(max_workers=n)
@@ -630,7 +634,7 @@ def _make_executor(executor, workers: int | None, retries: int):
         n = getattr(executor, "_max_workers", ncpu)
         return executor, 2 * n, lambda: None
     raise InputError("executor", executor,
-                     "None (in-process), 'processes', 'dask', a scheduler address "
+                     "None (in-process), 'threads', 'processes', 'dask', a scheduler address "
                      "'tcp://host:port', a dask.distributed.Client or a "
                      "concurrent.futures.Executor")
 
@@ -665,7 +669,8 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         PeriodicSystem`` (any periodic system; the factory must be picklable for process or
         Dask executors).
     executor : None, str, Executor or dask Client
-        ``None``: in-process. ``"processes"``: a local
+        ``None``: in-process, one batch after the other. ``"threads"``: in-process on
+        ``workers`` threads (numpy releases the GIL in its kernels). ``"processes"``: a local
         :class:`~concurrent.futures.ProcessPoolExecutor` (``workers`` processes).
         ``"dask"``: a :class:`dask.distributed.LocalCluster` of ``workers`` processes,
         closed at the end. ``"tcp://host:port"``: a running Dask scheduler. Also any
@@ -696,7 +701,8 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         Azimuths per period of the frozen-azimuth check (plus both sides of every step
         edge, e.g. the reversed-flow boundaries); 0 skips it (``frozen_max_real`` NaN).
     workers : int, optional
-        Worker count for ``"processes"`` and ``"dask"`` (default: the CPU count).
+        Worker count for ``"threads"``, ``"processes"`` and ``"dask"`` (default: the CPU
+        count).
     max_pending : int, optional
         Batches in flight at once (default: twice the worker count).
     **axes : array_like

@@ -227,6 +227,7 @@ def test_other_executors_give_the_same_map():
     with cf.ThreadPoolExecutor(2) as ex:
         assert fb.stability_map(mathieu, executor=ex, **grid, **opts).equals(ref)
     assert fb.stability_map(mathieu, executor="processes", workers=2, **grid, **opts).equals(ref)
+    assert fb.stability_map(mathieu, executor="threads", workers=2, **grid, **opts).equals(ref)
 
 
 def test_dask_local_cluster_gives_the_same_map():

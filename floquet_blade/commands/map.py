@@ -73,6 +73,8 @@ def register(subparsers) -> argparse.ArgumentParser:
                          "(start one with `dask scheduler` and `dask worker ADDRESS`)")
     ex.add_argument("--processes", type=int, metavar="N", default=None,
                     help="run on N local processes")
+    ex.add_argument("--threads", type=int, metavar="N", default=None,
+                    help="run on N threads of this process")
     p.add_argument("--workers", type=int, metavar="N", default=None,
                    help="workers of the local Dask cluster (default: CPU count)")
     p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
@@ -141,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
                 raise InputError(option, spec, f"{name} is already an axis; give each axis once")
             axes[name] = _parse_axis(name, spec, option)
     for k, v in (("--batch-size", args.batch_size), ("--processes", args.processes),
+                 ("--threads", args.threads),
                  ("--workers", args.workers), ("--steps", args.steps)):
         if v is not None and v < 1:
             raise InputError(k, v, "a positive integer")
@@ -149,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
         executor = args.dask
     elif args.processes is not None:
         executor, workers = "processes", args.processes
+    elif args.threads is not None:
+        executor, workers = "threads", args.threads
     shape = " x ".join(f"{len(v)} {k}" for k, v in axes.items())
     print(f"floquet-blade map: {case.name}: {shape} = {int(np.prod([len(v) for v in axes.values()]))} "
           f"points on {executor or 'this process'}", file=sys.stderr)
