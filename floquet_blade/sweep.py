@@ -910,15 +910,15 @@ def _progress_bar(progress, total: int, initial: int):
 # the result
 # =========================================================================================
 def _engine() -> str:
-    """netCDF-4 engine of xarray: h5netcdf when h5py is there, else netCDF4 (same files)."""
+    """xarray engine for map files: h5netcdf (needs h5py) or netCDF4 write netCDF-4; without
+    either, scipy writes netCDF-3 (same variables, read back exactly by :meth:`MapResult.load`)."""
     import importlib.util
 
     if importlib.util.find_spec("h5py") is not None and importlib.util.find_spec("h5netcdf"):
         return "h5netcdf"
     if importlib.util.find_spec("netCDF4") is not None:
         return "netcdf4"
-    raise InputError("netCDF engine", None, "h5netcdf with h5py, or netCDF4, installed "
-                     "(pip install floquet_blade[sweep])")
+    return "scipy"
 
 
 @dataclass(frozen=True, eq=False)
@@ -1077,7 +1077,8 @@ class MapResult:
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the map to a netCDF-4 file (h5netcdf or netCDF4 engine); :meth:`load` reads it back exactly."""
+        """Write the map to a netCDF file (netCDF-4 via h5netcdf or netCDF4, else netCDF-3 via
+        scipy); :meth:`load` reads it back exactly."""
         path = Path(path)
         ds = self.to_dataset()
         tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")

@@ -159,6 +159,21 @@ def test_save_load_round_trip_is_exact(tmp_path):
         MapResult.load(tmp_path / "missing.nc")
 
 
+@pytest.mark.parametrize("engine", ["h5netcdf", "netcdf4", "scipy"])
+def test_round_trip_with_every_netcdf_engine(engine, tmp_path, monkeypatch):
+    import importlib.util
+
+    import floquet_blade.sweep as sweep
+
+    need = {"h5netcdf": "h5py", "netcdf4": "netCDF4", "scipy": "scipy"}[engine]
+    if importlib.util.find_spec(need) is None:
+        pytest.skip(f"{need} not installed")
+    monkeypatch.setattr(sweep, "_engine", lambda: engine)
+    f = fb.stability_map(bad_at_a2, a=[0.5, 2.0, 3.0], q=[0.2, 0.4], progress=False, **STEPS)
+    back = MapResult.load(f.save(tmp_path / "f.nc"))
+    assert back.equals(f) and np.array_equal(back.multipliers, f.multipliers, equal_nan=True)
+
+
 def test_csv_has_one_row_per_point(tmp_path):
     m = fb.stability_map(mathieu, a=[0.5, 1.0], q=[0.1, 0.3, 0.5], progress=False, **STEPS)
     text = m.to_csv(tmp_path / "m.csv")
