@@ -1173,29 +1173,32 @@ class MapResult:
 
         if quantity not in ("spectral_radius", "max_real_exponent"):
             raise InputError("quantity", quantity, "'spectral_radius' or 'max_real_exponent'")
-        index: list[Any] = []
-        keep = []
         select = dict(select or {})
-        for n, v in self.axes.items():
-            if n in select:
-                if v.dtype.kind in "US":
-                    hits = np.flatnonzero(v == select[n])
-                    if hits.size == 0:
-                        raise InputError(f"select[{n!r}]", select[n], f"one of {list(v)}")
-                    index.append(int(hits[0]))
-                else:
-                    index.append(int(np.argmin(np.abs(v - float(select[n])))))
-            elif len(v) == 1 and len(self.axes) > 2:
-                index.append(0)
-            else:
-                index.append(slice(None))
-                keep.append(n)
         unknown = set(select) - set(self.axes)
         if unknown:
             raise InputError("select", sorted(unknown), f"axis names among {list(self.axes)}")
-        idx = tuple(index)
-        numeric = [n for n in keep if self.axes[n].dtype.kind not in "US"]
-        strings = [n for n in keep if n not in numeric]
+        categorical = {n for n, v in self.axes.items() if v.dtype.kind in "USb"}
+        index: dict[str, Any] = {}
+        for n, v in self.axes.items():
+            if n in select:
+                if n in categorical:
+                    hits = np.flatnonzero(v == np.asarray(select[n], dtype=v.dtype))
+                    if hits.size == 0:
+                        raise InputError(f"select[{n!r}]", select[n], f"one of {list(v)}")
+                    index[n] = int(hits[0])
+                else:
+                    index[n] = int(np.argmin(np.abs(v - float(select[n]))))
+            else:
+                index[n] = slice(None)
+        free = [n for n in self.axes if isinstance(index[n], slice)]
+        for n in list(free):  # single-valued axes are fixed without being asked
+            if len(self.axes[n]) == 1 and len(free) > 1:
+                index[n] = 0
+                free.remove(n)
+        keep = free
+        idx = tuple(index[n] for n in self.axes)
+        numeric = [n for n in keep if n not in categorical]
+        strings = [n for n in keep if n in categorical]
         if len(keep) > 2 or len(numeric) == 0 or len(strings) > 1:
             raise InputError("select", select, f"fix axes (select={{name: value}}) so that one or "
                              f"two numeric axes remain; axes: {list(self.axes)}")
@@ -1212,7 +1215,8 @@ class MapResult:
         else:
             fig = ax.figure
         title = self.inputs.get("case", {}).get("name") or self.inputs.get("callable", "")
-        fixed = {n: _scalar(v[i]) for (n, v), i in zip(self.axes.items(), index) if not isinstance(i, slice)}
+        fixed = {n: _scalar(v[index[n]]) for n, v in self.axes.items()
+                 if not isinstance(index[n], slice)}
         if fixed:
             title += "  (" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
                                        for k, v in fixed.items()) + ")"

@@ -393,3 +393,18 @@ def test_exported_names():
     assert fb.stability_map is fb.sweep.stability_map
     assert fb.eccentricity_check is fb.sweep.eccentricity_check
     assert fb.MapResult is MapResult
+
+
+def test_plot_of_a_string_axis_draws_one_line_per_value():
+    def sys_mode(a, mode):
+        c = 0.1 if mode == "damped" else 0.0
+        return mathieu(a, 0.3, c)
+    m = fb.stability_map(sys_mode, a=np.linspace(0.3, 2.0, 6), mode=["damped", "undamped"],
+                         progress=False, **STEPS)
+    ax = m.plot(frozen=False).axes[0]
+    labels = [ln.get_label() for ln in ax.lines]
+    assert "mode = damped" in labels and "mode = undamped" in labels
+    assert ax.get_xlabel() == "a"
+    with pytest.raises(InputError) as err:
+        m.plot(select={"mode": "critically"})
+    assert err.value.field == "select['mode']"
