@@ -752,7 +752,8 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
             canon = (table, key)
             if canon in seen or (canon in {("aero", "kappa"), ("aero", "x_ea")}
                                  and {("aero", "kappa"), ("aero", "x_ea")} & set(seen)):
-                raise InputError(name, list(arr), f"the same parameter as axis {seen.get(canon, 'kappa/x_ea')!r}; "
+                other = seen.get(canon, "kappa/x_ea")
+                raise InputError(name, list(arr), f"the same parameter as axis {other!r}; "
                                  "give each parameter once")
             seen[canon] = name
             for v in arr:  # validate every value once (names the field and the value)
