@@ -151,3 +151,15 @@ def test_map_command_names_an_unknown_parameter(tmp_path, capsys):
                    "--no-progress"])
     err = capsys.readouterr().err
     assert rc == 2 and "warp" in err and "not a case parameter" in err
+
+
+@pytest.mark.filterwarnings("ignore::floquet_blade.errors.AccuracyWarning")
+def test_default_map_accuracy_against_default_analysis(case):
+    # maps default to rtol = 1e-6 (step count refined per batch), analyze to 1e-9: the
+    # spectral radii then agree to the map's tolerance (10 x rtol allows for the estimate)
+    kappa = [0.35, 0.5, 0.65]
+    m = fb.stability_map(case, mu=[0.8], kappa=kappa, progress=False)
+    assert m.inputs["options"]["rtol"] == 1e-6
+    for j, k in enumerate(kappa):
+        r = analyze(case, mu=0.8, kappa=k)
+        assert m.spectral_radius[0, j] == pytest.approx(r.spectral_radius, rel=1e-5)
