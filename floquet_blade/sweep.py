@@ -1301,8 +1301,12 @@ class EccentricityCheck:
         x = self.map.axes["x_theta"]
         return float(x[np.argmax(bad)]) if bad.any() else None
 
-    def plot(self, ax=None):
-        """Spectral radius versus ``x_theta`` for both formulations; critical values as lines."""
+    def plot(self, ax=None, cap: float = 1e3):
+        """Spectral radius versus ``x_theta`` for both formulations; critical values as lines.
+
+        Radii above ``cap`` (divergence past the critical value reaches 1e100 and more) are
+        drawn at ``cap`` with a triangle; failed points as crosses on ``|lambda| = 1``.
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -1312,8 +1316,13 @@ class EccentricityCheck:
         x = self.map.axes["x_theta"]
         for i, form in enumerate(self.map.axes["formulation"]):
             r = self.map.spectral_radius[i]
-            ax.semilogy(x, r, marker=".", color=f"C{i}", label=str(form))
-            bad = self.map.failed[i]
+            with np.errstate(invalid="ignore"):
+                over = r > cap
+            ax.semilogy(x, np.where(over, cap, r), marker=".", color=f"C{i}", label=str(form))
+            if over.any():
+                ax.plot(x[over], np.full(over.sum(), cap), "^", color=f"C{i}",
+                        label=f"{form}: |lambda| > {cap:g}")
+            bad = np.isnan(r)
             if bad.any():
                 ax.plot(x[bad], np.ones(bad.sum()), "x", color=f"C{i}",
                         label=f"{form}: point failed (see map.error)")
