@@ -29,7 +29,7 @@ from scipy.special import mathieu_a, mathieu_b
 
 import floquet_blade as fb
 from floquet_blade.errors import CaseError, InputError
-from floquet_blade.floquet import floquet  # the function (fb.floquet may be the submodule)
+from floquet_blade.floquet import floquet
 from floquet_blade.sweep import MapResult, parse_grid
 
 C = 0.1  # damping of the test equation
