@@ -144,8 +144,8 @@ class _Method:
 
 #: the method registry: name -> description (``order``, ``description``)
 METHODS: dict[str, _Method] = {
-    "magnus4": _Method("magnus4", 4, _magnus4, "4th-order Magnus, 2 Gauss nodes", 0.15),
-    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.3),
+    "magnus4": _Method("magnus4", 4, _magnus4, "4th-order Magnus, 2 Gauss nodes", 0.3),
+    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.6),
     "rk4": _Method("rk4", 4, _rk4, "classic Runge-Kutta 4", 0.1),
     "hsu": _Method("hsu", 2, _hsu, "Hsu's piecewise-constant exponential (midpoint)", 0.01),
     "scipy": _Method("scipy", 0, None, "adaptive scipy.integrate.solve_ivp (reference)", 0.0),
@@ -573,6 +573,8 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
     return int(min(max(16, 4 * K, N), MAX_STEPS))
 
 
+#: intervals of the composite Gauss rule for the trace integral of floquet_batch
+TRACE_INTERVALS = 8
 #: steps whose factors are built at once: bounds the temporaries of the step maps
 #: (about 10 arrays of ``block x n x n``) independently of the total step count
 FACTOR_BLOCK = 256
@@ -642,7 +644,21 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
 
 
 @np.errstate(over="ignore", invalid="ignore")
-def _spectrum(F, Q, schur, chunks):
+def _deflation_chunks(n: int, lam: np.ndarray, trace_int: float, chunks: int, N: int) -> int:
+    """Factor groups for periodic deflation: enough that no group spans more than 4 orders.
+
+    ``sum_k ln(rho / |lambda_k|) = n ln rho - int tr A`` (Liouville) bounds the log-spread of
+    the multipliers from above, also when ``eig`` has returned round-off for the small ones.
+    """
+    rho = float(np.max(np.abs(lam))) if lam.size else 1.0
+    if not (np.isfinite(trace_int) and rho > 0):
+        return min(chunks, N)
+    log_spread = max(0.0, n * math.log(rho) - trace_int)
+    need = int(math.ceil(log_spread / math.log(1e4))) + 1
+    return int(max(2, min(need, chunks, N)))
+
+
+def _spectrum(F, Q, schur, chunks, trace_int=math.nan):
     """Multipliers (sorted) and eigenvectors of Q, using periodic Schur when asked or needed."""
     if not np.all(np.isfinite(Q)):  # overflow: reported through status, never raised
         n = Q.shape[-1]
@@ -656,7 +672,8 @@ def _spectrum(F, Q, schur, chunks):
         W = _periodic_schur_eigvals(_chunk_products(F, chunks))
         lam, V, used = W, V[:, _match(W, lam)], True
     elif schur is True or (schur == "auto" and spread < SPREAD and Q.shape[0] > 1):
-        W = _deflated_eigvals(_chunk_products(F, chunks))
+        groups = _deflation_chunks(Q.shape[0], lam, trace_int, chunks, F.shape[-3])
+        W = _deflated_eigvals(_chunk_products(F, groups))
         lam, V, used = W, V[:, _match(W, lam)], True
     order = _sort_order(lam)
     return lam[order], V[:, order], used
@@ -815,7 +832,7 @@ def floquet(
                                          options.get("integrator", "DOP853"),
                                          chunks if schur is True else 1)
         Q = _ordered_product(F)
-        lam, V, used = _spectrum(F, Q, schur, chunks)
+        lam, V, used = _spectrum(F, Q, schur, chunks, trace_int)
         return _finish(system=system, method=method, period=T, t0=t0, F=None, grid=grid, Q=Q,
                        lam=lam, V=V, used=used, trace_int=trace_int, change=None, nfev=nfev,
                        elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
@@ -840,7 +857,7 @@ def floquet(
                                                fixed=steps is not None, refine=refine)
     nfev += k
     change, est = _opt(change), _opt(est)
-    lam, V, used = _spectrum(F, Q, schur, chunks)
+    lam, V, used = _spectrum(F, Q, schur, chunks, trace_int)
     res = _finish(system=system, method=method, period=T, t0=t0, F=F, grid=grid, Q=Q, lam=lam,
                   V=V, used=used, trace_int=trace_int, change=change, estimate=est, nfev=nfev,
                   elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
@@ -941,14 +958,17 @@ def floquet_batch(
                                                fixed=steps is not None, refine=refine)
     nfev += k
     P = Q.shape[0]
-    # trace integral: Gauss rule of higher order than the method on the same grid
-    xg, wg = np.polynomial.legendre.leggauss(meth.order // 2 + 3)
-    a, b = grid[:-1], grid[1:]
+    # trace integral, independent of the method's own quadrature: 8-point Gauss-Legendre on
+    # TRACE_INTERVALS intervals split at the edges (exact to round-off for the few
+    # harmonics of a blade's A; the samples cost a fraction of the integration's)
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    tgrid = step_grid(T, TRACE_INTERVALS, all_edges, t0)
+    a, b = tgrid[:-1], tgrid[1:]
     tq = ((0.5 * (a + b))[:, None] + (0.5 * (b - a))[:, None] * xg[None, :]).ravel()
     tr = np.trace(sampler(tq), axis1=-2, axis2=-1).reshape(P, a.size, xg.size)
     trace_int = np.einsum("pkj,j,k->p", tr.real, wg, 0.5 * (b - a))
     nfev += tq.size
-    spectra = [_spectrum(F[p], Q[p], schur, chunks) for p in range(P)]
+    spectra = [_spectrum(F[p], Q[p], schur, chunks, trace_int[p]) for p in range(P)]
     lam = np.array([s[0] for s in spectra])
     V = np.array([s[1] for s in spectra])
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -94,11 +94,14 @@ class _Assembler:
         out = np.zeros((len(self.cases), psi.size, 2 * n, 2 * n))
         out[:, :, :n, n:] = np.eye(n)
         for idx, model, pw, Minv in self.groups:
-            Cp, Kp = model.periodic_poly(self.mu, psi)
-            C = self.Cs + np.einsum("pk,kmij->pmij", pw, Cp)
-            K = self.Ks + np.einsum("pk,kmij->pmij", pw, Kp)
-            out[idx, :, n:, :n] = -np.einsum("pij,pmjk->pmik", Minv, K) / Om ** 2
-            out[idx, :, n:, n:] = -np.einsum("pij,pmjk->pmik", Minv, C) / Om
+            Cp, Kp = model.periodic_poly(self.mu, psi)  # (3, m, n, n): powers of x_ea
+            # elementwise (not a BLAS product): each point's matrices are then bitwise the
+            # same whatever batch it is computed in
+            w = pw[:, :, None, None, None]
+            C = self.Cs + w[:, 0] * Cp[0] + w[:, 1] * Cp[1] + w[:, 2] * Cp[2]
+            K = self.Ks + w[:, 0] * Kp[0] + w[:, 1] * Kp[1] + w[:, 2] * Kp[2]
+            out[idx, :, n:, :n] = (Minv[:, None] @ K) * (-1.0 / Om ** 2)
+            out[idx, :, n:, n:] = (Minv[:, None] @ C) * (-1.0 / Om)
         self._last = (key, out)
         return out.copy()
 
