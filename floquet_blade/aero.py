@@ -373,28 +373,44 @@ class AeroModel:
         q = 0.5 * a.rho * a.lift_slope * c * A * w    # quadrature weight included
         nc = (1.0 if a.noncirculatory else 0.0) * math.pi * a.rho * b ** 2 * w
 
-        def bil(wt, L, Rr):
-            return np.einsum("mk,imk,jmk->mij", wt, L, Rr)
-
         m = psi.size
         n = self.n
+        hT, dhT, thT = (np.swapaxes(x, 0, 1) for x in (h, dh, th))  # (m, n, k)
+
+        def bil(weights, L, Rr):
+            """``sum_k w_s[m, k] L[i, m, k] Rr[j, m, k]`` for each weight s: (S, m, n, n)."""
+            W = np.stack(weights)[:, :, None, :]                      # (S, m, 1, k)
+            return (L[None] * W) @ np.swapaxes(Rr, 1, 2)[None]       # (S, m, n, n)
+
         Kp = np.zeros((3, m, n, n))
         Cp = np.zeros((3, m, n, n))
-        # stiffness: -q (U th_j - V dh_j)(h_i + e th_i)
-        Kp[0] += bil(-q * U, h, th) + bil(q * V, h, dh)
         e0, e1 = -c * xref, c
-        Kp[0] += bil(-q * U * e0, th, th) + bil(q * V * e0, th, dh)
-        Kp[1] += bil(-q * U * e1, th, th) + bil(q * V * e1, th, dh)
-        # damping: -q (-h_j + s th_j)(h_i + e th_i) - nc U th_j h_i
-        #          + nc |U| b (1/2 - sigma a_h) th_j th_i
         s0, s1 = c * p, -c
-        Cp[0] += bil(q, h, h) + bil(-q * s0 - nc * U, h, th) + bil(q * e0, th, h)
-        Cp[1] += bil(-q * s1, h, th) + bil(q * e1, th, h)
         se0, se1, se2 = c ** 2 * (-p * xref), c ** 2 * (p + xref), -(c ** 2)
         ncb = nc * A * b
-        Cp[0] += bil(-q * se0 + ncb * (0.5 + sig), th, th)
-        Cp[1] += bil(-q * se1 - 2.0 * ncb * sig, th, th)
-        Cp[2] += bil(-q * se2, th, th)
+        # stiffness: -q (U th_j - V dh_j)(h_i + e th_i)
+        # damping:   -q (-h_j + s th_j)(h_i + e th_i) - nc U th_j h_i
+        #            + nc |U| b (1/2 - sigma a_h) th_j th_i
+        # (the same products grouped by the pair of shape functions they multiply)
+        h_th = bil([-q * U, -q * s0 - nc * U, -q * s1], hT, thT)
+        Kp[0] += h_th[0]
+        Cp[0] += h_th[1]
+        Cp[1] += h_th[2]
+        Kp[0] += bil([q * V], hT, dhT)[0]
+        th_th = bil([-q * U * e0, -q * U * e1, -q * se0 + ncb * (0.5 + sig),
+                     -q * se1 - 2.0 * ncb * sig, -q * se2], thT, thT)
+        Kp[0] += th_th[0]
+        Kp[1] += th_th[1]
+        Cp[0] += th_th[2]
+        Cp[1] += th_th[3]
+        Cp[2] += th_th[4]
+        th_dh = bil([q * V * e0, q * V * e1], thT, dhT)
+        Kp[0] += th_dh[0]
+        Kp[1] += th_dh[1]
+        Cp[0] += bil([q], hT, hT)[0]
+        th_h = bil([q * e0, q * e1], thT, hT)
+        Cp[0] += th_h[0]
+        Cp[1] += th_h[1]
         return Cp, Kp
 
     def matrices(self, mu: float | None = None, psi: Any = 0.0, x_ea: float | None = None):
