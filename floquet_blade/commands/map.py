@@ -17,6 +17,7 @@ Writes ``<name>-map.nc`` (netCDF, :meth:`MapResult.load`), ``<name>-map.png`` an
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -74,7 +75,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     ex.add_argument("--processes", type=int, metavar="N", default=None,
                     help="run on N local processes")
     ex.add_argument("--threads", type=int, metavar="N", default=None,
-                    help="run on N threads of this process")
+                    help="threads of this process (default: the CPU count; 1: serial)")
     p.add_argument("--workers", type=int, metavar="N", default=None,
                    help="workers of the local Dask cluster (default: CPU count)")
     p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
@@ -152,8 +153,9 @@ def run(args: argparse.Namespace) -> int:
         executor = args.dask
     elif args.processes is not None:
         executor, workers = "processes", args.processes
-    elif args.threads is not None:
-        executor, workers = "threads", args.threads
+    else:  # in this process, on every core (--threads 1: one batch after the other)
+        threads = args.threads if args.threads is not None else (os.cpu_count() or 1)
+        executor, workers = ("threads", threads) if threads > 1 else (None, None)
     shape = " x ".join(f"{len(v)} {k}" for k, v in axes.items())
     print(f"floquet-blade map: {case.name}: {shape} = {int(np.prod([len(v) for v in axes.values()]))} "
           f"points on {executor or 'this process'}", file=sys.stderr)
