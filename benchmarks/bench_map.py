@@ -18,9 +18,11 @@ Dask speed-up per worker count. Time numpy with ``OPENBLAS_CORETYPE`` and
 
 Options: ``--n 101`` grid points per axis, ``--sample 3`` scipy points, ``--workers 1,2``
 (``0`` skips Dask), ``--case`` (default ``cases/ch34.toml``, else the bundled uniform blade),
-``--method magnus6 --steps 64`` (fixed steps without the step-halving check; pass
-``--refine`` to keep it), ``--schur off`` (eigenvalues of the product [Q]; ``auto`` is the
-engine's default periodic Schur path).
+``--method``, ``--steps N`` (fixed steps; default the library's automatic steps at the
+map tolerance), ``--no-refine`` (drop the step-halving check), ``--schur off`` (eig of the
+product [Q]; ``auto`` is the library default), ``--fast`` (= ``--steps 64 --no-refine
+--schur off``: the spectral radius only, without per-point accuracy evidence). Without
+options the map runs with the library's default settings.
 """
 
 from __future__ import annotations
@@ -50,13 +52,16 @@ def main(argv=None) -> int:
     ap.add_argument("--kappa", default="0.3:0.7", help="kappa range (default 0.3:0.7)")
     ap.add_argument("--sample", type=int, default=3, help="points of the scipy loop")
     ap.add_argument("--workers", default="1,2", help="Dask worker counts, comma-separated; 0: none")
-    ap.add_argument("--method", default="magnus6")
-    ap.add_argument("--steps", type=int, default=64)
-    ap.add_argument("--refine", action="store_true", help="keep the step-halving accuracy check")
+    ap.add_argument("--method", default=None, help="integration method (default: the library's)")
+    ap.add_argument("--steps", type=int, default=None,
+                    help="fixed steps per rev (default: the library's automatic, refined steps)")
+    ap.add_argument("--no-refine", action="store_true", help="drop the step-halving check")
     ap.add_argument("--batch-size", type=int, default=128)
-    ap.add_argument("--schur", default="off", choices=("off", "auto"),
-                    help="periodic Schur eigenvalues of [Q] (engine default auto; off: eig of "
-                         "the product, enough for the spectral radius)")
+    ap.add_argument("--schur", default="auto", choices=("off", "auto"),
+                    help="small multipliers by periodic deflation when they spread (auto, the "
+                         "library default) or eig of the product [Q] (off)")
+    ap.add_argument("--fast", action="store_true",
+                    help="shorthand for --steps 64 --no-refine --schur off (spectral radius only)")
     args = ap.parse_args(argv)
 
     warnings.simplefilter("ignore", AccuracyWarning)
@@ -66,14 +71,23 @@ def main(argv=None) -> int:
     k0, k1 = (float(x) for x in args.kappa.split(":"))
     mu = np.linspace(m0, m1, args.n)
     kappa = np.linspace(k0, k1, args.n)
-    opts = dict(method=args.method, steps=args.steps, batch_size=args.batch_size,
-                progress=False,
-                floquet_options={"refine": bool(args.refine),
-                                 "schur": "auto" if args.schur == "auto" else False})
+    if args.fast:
+        args.steps, args.no_refine, args.schur = args.steps or 64, True, "off"
+    fopts = {}
+    if args.no_refine:
+        fopts["refine"] = False
+    if args.schur == "off":
+        fopts["schur"] = False
+    opts = dict(batch_size=args.batch_size, progress=False, floquet_options=fopts)
+    if args.method:
+        opts["method"] = args.method
+    if args.steps:
+        opts["steps"] = args.steps
     print(f"case {case.name} ({path or 'bundled uniform: cases/ch34.toml not found'}), "
           f"{case.model.bending_modes} bending + {case.model.torsion_modes} torsion modes, "
           f"{case.model.elements} elements; grid {args.n} x {args.n} = {args.n ** 2} points; "
-          f"{args.method}, {args.steps} steps/rev, refine={args.refine}, schur={args.schur}; "
+          f"method {args.method or 'default'}, steps {args.steps or 'automatic'}, "
+          f"refine={not args.no_refine}, schur={args.schur}; "
           f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, "
           f"{os.cpu_count()} CPUs")
 
