@@ -145,7 +145,7 @@ class _Method:
 #: the method registry: name -> description (``order``, ``description``)
 METHODS: dict[str, _Method] = {
     "magnus4": _Method("magnus4", 4, _magnus4, "4th-order Magnus, 2 Gauss nodes", 0.3),
-    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.6),
+    "magnus6": _Method("magnus6", 6, _magnus6, "6th-order Magnus, 3 Gauss nodes", 0.3),
     "rk4": _Method("rk4", 4, _rk4, "classic Runge-Kutta 4", 0.1),
     "hsu": _Method("hsu", 2, _hsu, "Hsu's piecewise-constant exponential (midpoint)", 0.01),
     "scipy": _Method("scipy", 0, None, "adaptive scipy.integrate.solve_ivp (reference)", 0.0),
@@ -222,6 +222,9 @@ def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) 
     rho = mags.max() if n else 0.0
     if n <= 1 or rho == 0 or mags.min() >= threshold * rho or depth > n:
         return lam
+    both = _two_sided_eigvals(F, lam)  # enough unless the spread is extreme
+    if both is not None:
+        return both
     thr = threshold * rho
     T, Z0, k = scipy.linalg.schur(Q, output="real", sort=lambda re, im: np.hypot(re, im) >= thr)
     if k == 0 or k == n:
@@ -239,6 +242,32 @@ def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) 
     close = (Z0.T @ Z)[k:, k:]
     trailing = np.array(small + [close])
     return np.concatenate([big, _deflated_eigvals(trailing, threshold, depth + 1)])
+
+
+def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-8):
+    """Multipliers from both ends: the large ones from ``eig(Q)``, the small ones as the
+    reciprocals of the large eigenvalues of ``Q^-1 = C[0]^-1 ... C[p-1]^-1``.
+
+    The factor groups ``C`` (products of consecutive steps, each spanning a moderate spread)
+    are inverted one by one, so ``Q^-1`` is formed as accurately as ``Q``. Each side is good
+    relative to the multipliers within a factor ``1/sqrt(reach)`` of its own end; returns None
+    when the multipliers spread further than ``reach`` (then use periodic deflation).
+    """
+    n = lam.size
+    try:
+        Cinv = np.linalg.inv(C)
+    except np.linalg.LinAlgError:
+        return None
+    mu = scipy.linalg.eigvals(_ordered_product(Cinv[::-1]))
+    rho = np.max(np.abs(lam))
+    small_end = 1.0 / np.max(np.abs(mu))
+    if not (np.isfinite(small_end) and small_end > 0) or small_end < reach * rho:
+        return None
+    tau = math.sqrt(rho * small_end)  # split in the geometric middle
+    big = lam[np.abs(lam) >= tau]
+    small = 1.0 / mu
+    small = small[np.argsort(np.abs(small))][: n - big.size]
+    return np.concatenate([big, small])
 
 
 def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
