@@ -51,7 +51,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .errors import AccuracyWarning, InputError
 from .expm import expm_batch
-from .periodic import PeriodicSystem, as_system, step_grid
+from .periodic import PeriodicSystem, as_system, check_period, step_grid
 
 __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
            "monodromy_factors"]
@@ -687,6 +687,32 @@ def _deflation_chunks(n: int, lam: np.ndarray, trace_int: float, chunks: int, N:
     return int(max(2, min(need, chunks, N)))
 
 
+def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edges, t0):
+    """A fixed-step method at the given or an automatic step count, with its check.
+
+    ``batch`` is the number of systems sampled together (None: read it from the samples).
+    Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`).
+    """
+    meth = METHODS[method]
+    nfev = 0
+
+    def compute(N):
+        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0)
+        return F, grid, _ordered_product(F), k
+
+    if steps is None:
+        probe = sampler(t0 + T * np.arange(64) / 64)
+        nfev += 64
+        P = batch if batch is not None else (probe.shape[0] if probe.ndim == 4 else 1)
+        max_steps = min(max_steps, _memory_steps(n, P))
+        N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
+    else:
+        N1 = steps
+    F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
+                                               fixed=steps is not None, refine=refine)
+    return F, grid, Q, change, est, nfev + k
+
+
 def _spectrum(F, Q, schur, chunks, trace_int=math.nan):
     """Multipliers (sorted) and eigenvectors of Q, using periodic Schur when asked or needed."""
     if not np.all(np.isfinite(Q)):  # overflow: reported through status, never raised
@@ -867,23 +893,10 @@ def floquet(
                        elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
                        keep_factors=False, resolve=False)
 
-    meth = METHODS[method]
     sampler = system.sample
     nfev = 0
-
-    def compute(N):
-        F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
-        return F, grid, _ordered_product(F), k
-
-    if steps is None:
-        probe = sampler(t0 + T * np.arange(64) / 64)
-        nfev += 64
-        max_steps = min(max_steps, _memory_steps(system.n))
-        N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
-    else:
-        N1 = steps
-    F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
-                                               fixed=steps is not None, refine=refine)
+    F, grid, Q, change, est, k = _integrate(sampler, T, system.n, 1, method, steps, rtol,
+                                            max_steps, refine, all_edges, t0)
     nfev += k
     change, est = _opt(change), _opt(est)
     lam, V, used = _spectrum(F, Q, schur, chunks, trace_int)
@@ -947,13 +960,7 @@ def floquet_batch(
         raise InputError("method", method, "a fixed-step method for floquet_batch "
                          f"({sorted(k for k in METHODS if k != 'scipy')})")
     steps = _check_steps(steps)
-    try:
-        T = float(period)
-    except (TypeError, ValueError):
-        raise InputError("period", period, "a positive finite number") from None
-    if not (math.isfinite(T) and T > 0):
-        raise InputError("period", period, "a positive finite number")
-    meth = METHODS[method]
+    T = check_period(period)
     rtol = float(options.get("rtol", DEFAULT_RTOL))
     max_steps = _check_steps(options.get("max_steps", MAX_STEPS))
     refine = bool(options.get("refine", True))
@@ -971,21 +978,8 @@ def floquet_batch(
             raise InputError("A_batch", "non-finite entries", "finite A for every system and t")
         return a
 
-    def compute(N):
-        F, grid, k = monodromy_factors(sampler, T, N, method, all_edges, t0)
-        return F, grid, _ordered_product(F), k
-
-    nfev = 0
-    if steps is None:
-        probe = sampler(t0 + T * np.arange(64) / 64)
-        nfev += 64
-        max_steps = min(max_steps, _memory_steps(n, probe.shape[0]))
-        N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
-    else:
-        N1 = steps
-    F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
-                                               fixed=steps is not None, refine=refine)
-    nfev += k
+    F, grid, Q, change, est, nfev = _integrate(sampler, T, n, None, method, steps, rtol,
+                                               max_steps, refine, all_edges, t0)
     P = Q.shape[0]
     # trace integral, independent of the method's own quadrature: 8-point Gauss-Legendre on
     # TRACE_INTERVALS intervals split at the edges (exact to round-off for the few

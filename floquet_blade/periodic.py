@@ -60,12 +60,7 @@ class PeriodicSystem:
     ):
         if not callable(A):
             raise InputError("A", type(A).__name__, "a callable A(t) returning an (n, n) array")
-        try:
-            period = float(period)
-        except (TypeError, ValueError):
-            raise InputError("period", period, "a positive finite number") from None
-        if not (math.isfinite(period) and period > 0):
-            raise InputError("period", period, "a positive finite number")
+        period = check_period(period)
         self._A = A
         self._period = period
         self.vectorized = bool(vectorized)
@@ -188,6 +183,17 @@ class PeriodicSystem:
         t = (0.5 * (a + b))[:, None] + (0.5 * (b - a))[:, None] * x[None, :]
         tr = np.trace(self.sample(t.ravel()), axis1=1, axis2=2).reshape(t.shape)
         return float(np.sum(tr.real * w[None, :] * (0.5 * (b - a))[:, None]))
+
+
+def check_period(period) -> float:
+    """``period`` as a float, or :class:`InputError` unless it is positive and finite."""
+    try:
+        T = float(period)
+    except (TypeError, ValueError):
+        raise InputError("period", period, "a positive finite number") from None
+    if not (math.isfinite(T) and T > 0):
+        raise InputError("period", period, "a positive finite number")
+    return T
 
 
 def step_grid(period: float, steps: int, edges: Sequence[float] = (), t0: float = 0.0) -> np.ndarray:
