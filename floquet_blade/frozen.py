@@ -14,7 +14,7 @@ is one continuous branch and plots show curves rather than scrambled points.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from .errors import InputError
