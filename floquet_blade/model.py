@@ -490,11 +490,24 @@ class BladeFloquetResult:
     def __str__(self) -> str:
         return self.table()
 
+    def _plotted_exponents(self) -> list[int]:
+        """One exponent per mode: ``Im s >= 0`` of each conjugate pair, and every exponent
+        without a conjugate partner (a real negative multiplier gives ``Im s = -1/2``)."""
+        s = self.exponents
+        tol = 1e-9 * max(1.0, float(np.max(np.abs(s), initial=0.0)))
+        keep = []
+        for k, z in enumerate(s):
+            paired = np.any(np.abs(np.delete(s, k) - np.conj(z)) <= tol)
+            if z.imag >= 0 or not paired:
+                keep.append(k)
+        return keep
+
     def plot(self):
         """Multipliers on the unit circle and the frozen roots versus azimuth (JA Figs. 11-19).
 
         Frozen roots are coloured by their dominant kind (bending blue, torsion red); the
-        Floquet exponents are drawn as dashed lines at their resolved values.
+        Floquet exponents are drawn as dashed lines at their resolved values, one line per
+        mode (frequency ``|Im s|``), modes locked at 1/2 per rev included.
 
         Returns
         -------
@@ -528,11 +541,11 @@ class BladeFloquetResult:
         ax2 = fig.add_subplot(gs[1, 1], sharex=ax1)
         _plot_frozen(ax1, ax2, self.frozen_psi, self.frozen_roots, self.frozen_kinds)
         colors = _COLORS
-        for k, s in enumerate(self.exponents):
-            if s.imag >= 0:
-                c = colors[self.mode_kind[k]]
-                ax1.axhline(s.imag, color=c, ls="--", lw=0.8)
-                ax2.axhline(s.real, color=c, ls="--", lw=0.8)
+        for k in self._plotted_exponents():
+            s = self.exponents[k]
+            c = colors[self.mode_kind[k]]
+            ax1.axhline(abs(s.imag), color=c, ls="--", lw=0.8)
+            ax2.axhline(s.real, color=c, ls="--", lw=0.8)
         ax2.plot([], [], "k--", lw=0.8, label="Floquet exponent")
         ax2.legend(fontsize=8)
         fig.suptitle(f"{self.case.name}: mu = {self.mu:g}, kappa = {self.kappa:g}, "

@@ -234,3 +234,26 @@ def test_bad_overrides(uniform, kw, field):
     with pytest.raises(CaseError) as err:
         build_system(uniform, **kw)
     assert err.value.field == field
+
+
+def test_plot_draws_every_mode_including_half_rev_locked_ones():
+    """CH-34 at mu = 0.6, kappa = 0.45: the least damped mode is a real negative multiplier
+    (locked at 1/2 per rev, Im s = -1/2 without a conjugate partner). The real-part panel
+    must show its line at ln(spectral radius) / (2 pi), the frequency panel at 1/2 per rev."""
+    res = analyze(fb.load_case("ch34"), mu=0.6, kappa=0.45)
+    lam0 = res.multipliers[np.argmax(np.abs(res.multipliers))]
+    assert abs(lam0.imag) < 1e-9 and lam0.real < 0          # the premise of the test
+    fig = res.plot()
+    ax_f, ax_r = fig.axes[1], fig.axes[2]
+
+    def dashed_levels(ax):
+        return np.array([ln.get_ydata()[0] for ln in ax.get_lines()
+                         if ln.get_linestyle() == "--" and len(ln.get_ydata())])
+
+    real_lines = dashed_levels(ax_r)
+    want = math.log(res.spectral_radius) / (2 * math.pi)
+    assert np.min(np.abs(real_lines - want)) < 1e-9
+    assert np.min(np.abs(dashed_levels(ax_f) - 0.5)) < 1e-9
+    # one line per mode: the two 1/2-per-rev modes each, the complex pair once
+    assert sum(abs(abs(z.imag) - 0.5) < 1e-9 for z in res.exponents) == 2
+    assert real_lines.size == 3
