@@ -130,3 +130,30 @@ def test_bad_input():
         coupled_frequencies_vs_x_theta(case, [0.0], "linear")
     with pytest.raises(InputError, match="x_theta_values"):
         coupled_frequencies_vs_x_theta(case, [np.nan])
+
+
+def test_n_torsion_defaults_to_n_bending():
+    """critical_eccentricity(case) is the 2-mode value, (case, 2) the 2 + 2 value and
+    (case, None) the FE model itself, as the issue's signature reads."""
+    case = blade_case()
+    assert critical_eccentricity(case) == critical_eccentricity(case, 1, 1)
+    assert critical_eccentricity(case, 2) == critical_eccentricity(case, 2, 2)
+    assert critical_eccentricity(case, None) == critical_eccentricity(case, None, None)
+    assert critical_eccentricity(case, n_bending=None) < critical_eccentricity(case, None, 1)
+    with pytest.raises(InputError, match="n_torsion"):
+        critical_eccentricity(case, 1, "two")
+
+
+def test_plot_both_formulations_on_one_figure():
+    """The comparison plot does not join a Houbolt-Brooks root across its escape to -inf."""
+    case = blade_case()
+    xc = critical_eccentricity(case)
+    x = np.linspace(0, 2 * xc, 9)
+    hb = coupled_frequencies_vs_x_theta(case, x, "houbolt-brooks")
+    so = coupled_frequencies_vs_x_theta(case, x, "second-order")
+    fig = hb.plot(compare=so)
+    torsion_ax = fig.axes[1]
+    hb_line = next(l for l in torsion_ax.get_lines() if l.get_label() == "T1, houbolt-brooks")
+    y = np.asarray(hb_line.get_ydata(), dtype=float)
+    assert np.isnan(y).sum() == 1                       # broken once, at the sign change
+    assert "Houbolt-Brooks x_crit" in hb.table() and "second-order" in so.table()

@@ -156,3 +156,21 @@ def test_plots_return_figures():
     case = make_case(elements=6)
     assert isinstance(modes(case, 2, 1).plot(), Figure)
     assert isinstance(fan_plot(case, [0.0, 1.0, 2.0], 2, 1).plot(), Figure)
+
+
+def test_fan_series_keep_their_kind_through_a_bending_torsion_crossing():
+    """Uniform blade, x_theta = 0: the torsion modes obey omega_T^2 = omega_T0^2 + Omega^2
+    exactly (propeller moment) while the third flap mode rises through T1; the series of the
+    fan plot must follow each kind, not the frequency order."""
+    case = make_case({"radius": 8.534, "hinge_offset": 0.3048, "root": "hinged", "omega": 23.1},
+                     {"mass": 9.23, "EI": 8.5e4, "GJ": 9.75e4, "I_theta": 0.12}, elements=12)
+    om = np.linspace(0.0, 60.0, 7)
+    fan = fan_plot(case, om, n_bending=3, n_torsion=1)
+    s = fan.series()
+    assert list(s) == ["B1", "B2", "B3", "T1"]
+    t0 = modes(case, 0, 1, omega=0.0).frequencies[0]
+    np.testing.assert_allclose(s["T1"], np.sqrt(t0**2 + om**2), rtol=1e-10)
+    assert s["B3"][0] < s["T1"][0] and s["B3"][-1] > s["T1"][-1]       # they do cross
+    assert np.all(np.diff(s["B3"]) > 0)
+    from matplotlib.figure import Figure
+    assert isinstance(fan.plot(), Figure)

@@ -8,7 +8,8 @@ Examples of use::
 Prints the critical centre-of-mass offset ``x_crit`` (m) with 1 + 1, 2 + 2, ... uncoupled
 modes (CR-2379 Eqs. 18-19) and of the finite-element model itself (Eq. 21). With
 ``--table`` it also prints the coupled frequencies of the 1 + 1 mode model versus a uniform
-``x_theta`` for both formulations (CR-2379 Table 3) and writes ``<name>-x_theta.png``.
+``x_theta`` for both formulations (CR-2379 Table 3) and writes ``<name>-x_theta.png``
+(both formulations on the same axes, CR-2379 Figs. 4-5).
 """
 
 from __future__ import annotations
@@ -71,12 +72,14 @@ def run(args: argparse.Namespace) -> int:
           f"({case.model.elements} elements, uniform x_theta):")
     for n in counts:
         print(f"  {n} bending + {n} torsion modes: x_crit = {critical_eccentricity(case, n, n):.4f} m")
-    print(f"  finite-element model:          x_crit = {critical_eccentricity(case, None, None):.4f} m")
+    print(f"  finite-element model:          x_crit = {critical_eccentricity(case, None):.4f} m")
     if grid is None:
         return 0
-    for form in ("houbolt-brooks", "second-order"):
+    hb = coupled_frequencies_vs_x_theta(case, grid, "houbolt-brooks")
+    so = coupled_frequencies_vs_x_theta(case, grid, "second-order")
+    for res in (hb, so):
         print()
-        print(coupled_frequencies_vs_x_theta(case, grid, form).table())
+        print(res.table())
     import matplotlib
 
     matplotlib.use("Agg")
@@ -84,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    fig = coupled_frequencies_vs_x_theta(case, grid, "houbolt-brooks").plot()
+    fig = hb.plot(compare=so)
     path = out / f"{case.name}-x_theta.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -34,12 +34,19 @@ def _opt_count(name, v):
     return None if v is None else _count(name, v, 0)
 
 
-def eccentricity_blocks(case: Case, n_bending: int | None = 1, n_torsion: int | None = 1):
+#: default of ``n_torsion``: as many torsion modes as bending modes
+SAME = "same"
+
+
+def eccentricity_blocks(case: Case, n_bending: int | None = 1, n_torsion: int | None | str = SAME):
     """The blocks ``A``, ``D``, ``C`` (per unit ``x_theta``) of the generalized mass.
 
     ``None`` for a count keeps every finite-element mode of that kind, so that
-    ``(None, None)`` is the finite-element model itself. Returns ``(A, D, C)``.
+    ``(None, None)`` is the finite-element model itself; ``n_torsion`` defaults to
+    ``n_bending``. Returns ``(A, D, C)``.
     """
+    if isinstance(n_torsion, str) and n_torsion == SAME:
+        n_torsion = n_bending
     nb = _opt_count("n_bending", n_bending)
     nt = _opt_count("n_torsion", n_torsion)
     if nb == 0 or nt == 0:
@@ -52,7 +59,8 @@ def eccentricity_blocks(case: Case, n_bending: int | None = 1, n_torsion: int | 
     return Pb.T @ M0 @ Pb, Pt.T @ M0 @ Pt, Pb.T @ M1 @ Pt
 
 
-def critical_eccentricity(case: Case, n_bending: int | None = 1, n_torsion: int | None = 1) -> float:
+def critical_eccentricity(case: Case, n_bending: int | None = 1,
+                          n_torsion: int | None | str = SAME) -> float:
     """Critical centre-of-mass offset (m) of the Houbolt-Brooks equations.
 
     The uniform ``x_theta`` at which the Houbolt-Brooks generalized mass stops being
@@ -62,10 +70,14 @@ def critical_eccentricity(case: Case, n_bending: int | None = 1, n_torsion: int 
     Parameters
     ----------
     case : Case
-    n_bending, n_torsion : int or None
-        Uncoupled modes of each kind (CR-2379: 1 + 1 for Eq. 18, 2 + 2 for Eq. 19);
-        ``None`` uses every finite-element mode of that kind, ``(None, None)`` being the
-        finite-element model itself (Eq. 21).
+    n_bending : int or None
+        Uncoupled bending modes (CR-2379: 1 for Eq. 18, 2 for Eq. 19); ``None`` uses every
+        finite-element bending mode.
+    n_torsion : int or None, optional
+        Uncoupled torsion modes; default: the same as ``n_bending``. So
+        ``critical_eccentricity(case)`` is the 2-mode value (Eq. 18),
+        ``critical_eccentricity(case, 2)`` the 2 + 2 mode value (Eq. 19) and
+        ``critical_eccentricity(case, None)`` the finite-element model itself (Eq. 21).
 
     Returns
     -------
@@ -80,7 +92,7 @@ def critical_eccentricity(case: Case, n_bending: int | None = 1, n_torsion: int 
     ...             aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5),
     ...             model=ModelSettings(elements=10))
     >>> x2 = critical_eccentricity(case)                 # Eq. 18
-    >>> xfe = critical_eccentricity(case, None, None)    # the FE model
+    >>> xfe = critical_eccentricity(case, None)          # the FE model (Eq. 21)
     >>> bool(xfe < x2), round(xfe / 0.1, 2)             # sqrt(I_theta / m) = 0.1 m
     (True, 1.0)
     """
@@ -127,26 +139,53 @@ class CoupledFrequencies:
         head = f"{'x_theta (m)':>12}" + "".join(f"{lab + ' w^2':>14}" for lab in self.labels)
         rows = [f"{x:12.4f}" + "".join(f"{v:14.1f}" for v in row)
                 for x, row in zip(self.x_theta, self.omega_squared)]
-        return "\n".join([f"{self.case.name}: {self.formulation}, x_crit = {self.x_crit:.4f} m",
-                          head, *rows])
+        return "\n".join([f"{self.case.name}: {self.formulation} (Houbolt-Brooks x_crit of these "
+                          f"coordinates = {self.x_crit:.4f} m)", head, *rows])
 
-    def plot(self):
-        """``omega^2`` of the bending roots (left) and torsion roots (right, symlog) vs ``x_theta``."""
+    def plot(self, compare: "CoupledFrequencies | None" = None):
+        """``omega^2`` of the bending roots (left) and torsion roots (right) versus ``x_theta``.
+
+        The torsion panel has a symmetric-log axis so that a Houbolt-Brooks root that
+        escapes through ``+inf`` at ``x_crit`` and returns negative stays visible; the curve
+        is not joined across such a sign change. ``compare`` (e.g. the second-order
+        result for the same case and offsets) is drawn dashed on the same axes.
+        """
         import matplotlib.pyplot as plt
 
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
-        for k, lab in enumerate(self.labels):
-            ax = a1 if lab.startswith("B") else a2
-            ax.plot(self.x_theta, self.omega_squared[:, k], marker="o", ms=3, label=lab)
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
+        runs = [(self, "-", "o")] + ([] if compare is None else [(compare, "--", "s")])
+        many = compare is not None
+        for res, ls, mk in runs:
+            for k, lab in enumerate(res.labels):
+                ax = a1 if lab.startswith("B") else a2
+                x = np.asarray(res.x_theta, dtype=float)
+                y = np.asarray(res.omega_squared[:, k], dtype=float)
+                flips = np.flatnonzero(np.sign(y[1:]) * np.sign(y[:-1]) < 0) + 1
+                xs, ys = np.insert(x, flips, np.nan), np.insert(y, flips, np.nan)
+                name = f"{lab}, {res.formulation}" if many else lab
+                ax.plot(xs, ys, ls=ls, marker=mk, ms=3, color=f"C{k}", label=name)
+        xmax = max(float(np.max(r.x_theta)) for r, _, _ in runs)
         for ax in (a1, a2):
-            if np.isfinite(self.x_crit) and self.x_crit <= self.x_theta.max() * 1.2:
-                ax.axvline(self.x_crit, color="0.4", ls=":", label="HB x_crit")
-            ax.set(xlabel="x_theta (m)", ylabel="omega^2 (rad^2/s^2)")
+            if np.isfinite(self.x_crit) and self.x_crit <= xmax * 1.2:
+                ax.axvline(self.x_crit, color="0.4", ls=":",
+                           label=f"Houbolt-Brooks x_crit = {self.x_crit:.4f} m")
+            ax.set(xlabel="x_theta (m), centre of mass ahead of the EA",
+                   ylabel="omega^2 (rad^2/s^2)")
             ax.legend(fontsize="small")
-        a2.set_yscale("symlog", linthresh=1e3)
+        torsion = np.concatenate([r.omega_squared[:, [lab.startswith("T") for lab in r.labels]].ravel()
+                                  for r, _, _ in runs])
+        torsion = np.abs(torsion[np.isfinite(torsion) & (torsion != 0)])
+        if torsion.size:
+            lo = int(np.floor(np.log10(torsion.min()))) - 1
+            hi = int(np.ceil(np.log10(torsion.max())))
+            a2.set_yscale("symlog", linthresh=10.0**lo)
+            ticks = [10.0**k for k in range(lo, hi + 1)]
+            a2.set_yticks([-t for t in ticks[::-1]] + [0.0] + ticks)
+            a2.axhline(0.0, color="0.7", lw=0.6)
         a1.set_title("mainly bending")
-        a2.set_title("mainly torsion")
-        fig.suptitle(f"{self.case.name}: coupled frequencies, {self.formulation}")
+        a2.set_title("mainly torsion (symmetric log axis)")
+        forms = self.formulation + ("" if compare is None else f" (solid) and {compare.formulation} (dashed)")
+        fig.suptitle(f"{self.case.name}: coupled frequencies versus a uniform x_theta, {forms}")
         fig.tight_layout()
         return fig
 

@@ -273,27 +273,51 @@ class FanResult:
     frequencies: np.ndarray
     kinds: np.ndarray
 
+    def series(self) -> dict[str, np.ndarray]:
+        """Frequencies (rad/s) per mode label (``B1, B2, ..., T1, ...``) over :attr:`omegas`.
+
+        The ``k``-th bending (torsion) mode at every rotor speed is ``Bk`` (``Tk``), so a
+        bending and a torsion curve that cross keep their labels. ``nan`` where a speed has
+        fewer modes of a kind.
+        """
+        out: dict[str, np.ndarray] = {}
+        for i, kinds in enumerate(self.kinds):
+            count = {"bending": 0, "torsion": 0}
+            for k, kind in enumerate(kinds):
+                count[str(kind)] += 1
+                lab = ("B" if kind == "bending" else "T") + str(count[str(kind)])
+                out.setdefault(lab, np.full(self.omegas.size, np.nan))[i] = self.frequencies[i, k]
+        return dict(sorted(out.items(), key=lambda kv: (kv[0][0], int(kv[0][1:]))))
+
     def plot(self, per_rev_lines: tuple[int, ...] = (1, 2, 3, 4, 5, 6)):
         """Frequencies (rad/s) versus rotor speed with the ``n/rev`` lines."""
         import matplotlib.pyplot as plt
 
-        fig, ax = plt.subplots(figsize=(7, 5))
+        fig, ax = plt.subplots(figsize=(8.5, 5.5))
         om = self.omegas
-        for k in range(self.frequencies.shape[1]):
-            kind = self.kinds[-1, k]
-            ax.plot(om, self.frequencies[:, k], "-" if kind == "bending" else "--",
-                    color="C0" if kind == "bending" else "C3", marker="o", ms=3)
-        top = np.nanmax(self.frequencies) * 1.05
+        top = np.nanmax(self.frequencies) * 1.08
         for n in per_rev_lines:
             ax.plot(om, n * om, ":", color="0.6", lw=0.8)
             if n * om[-1] < top:
-                ax.annotate(f"{n}/rev", (om[-1], n * om[-1]), fontsize="x-small", color="0.4")
-        ax.axvline(self.case.rotor.omega, color="0.3", lw=0.8)
-        ax.plot([], [], "-", color="C0", label="bending")
-        ax.plot([], [], "--", color="C3", label="torsion")
+                ax.annotate(f"{n}/rev", (om[-1], n * om[-1]), xytext=(3, -3),
+                            textcoords="offset points", fontsize="x-small", color="0.4")
+        nb = nt = 0
+        for lab, f in self.series().items():
+            bending = lab.startswith("B")
+            if bending:
+                color, nb = plt.cm.Blues(0.95 - 0.55 * min(nb, 5) / 5), nb + 1
+            else:
+                color, nt = plt.cm.Reds(0.95 - 0.55 * min(nt, 5) / 5), nt + 1
+            ax.plot(om, f, "-" if bending else "--", color=color, marker="o" if bending else "s",
+                    ms=3, label=lab)
+        ax.axvline(self.case.rotor.omega, color="0.3", lw=0.8,
+                   label=f"case Omega\n= {self.case.rotor.omega:g} rad/s")
+        span = max(om[-1] - om[0], 1e-12)
         ax.set(xlabel="rotor speed Omega (rad/s)", ylabel="frequency (rad/s)", ylim=(0, top),
-               title=f"{self.case.name}: fan plot")
-        ax.legend()
+               xlim=(om[0] - 0.02 * span, om[-1] + 0.09 * span),
+               title=f"{self.case.name}: fan (Southwell) plot, {self.case.model.formulation}")
+        ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                  title="B: bending\nT: torsion", title_fontsize="small")
         fig.tight_layout()
         return fig
 
