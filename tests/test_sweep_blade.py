@@ -165,3 +165,79 @@ def test_default_map_accuracy_against_default_analysis(case):
     for j, k in enumerate(kappa):
         r = analyze(case, mu=0.8, kappa=k)
         assert m.spectral_radius[0, j] == pytest.approx(r.spectral_radius, rel=10 * MAP_RTOL)
+
+
+# ---------------------------------------------------------------------------------------
+# map points against truths that do not go through the map machinery
+# ---------------------------------------------------------------------------------------
+def test_hover_row_equals_constant_coefficient_eigenvalues(case):
+    # at mu = 0 A(psi) does not depend on psi, so [Q] = expm(2 pi A) exactly: the
+    # multipliers are exp(2 pi s) with s the eigenvalues of A, and the frozen-azimuth
+    # verdict is the Floquet verdict. Magnus steps are exact for constant A, so the
+    # agreement is to round-off (1e-10 relative allows for the 10 x 10 eigenproblems).
+    kappa = [0.35, 0.5, 0.65]
+    m = fb.stability_map(case, mu=[0.0], kappa=kappa, progress=False)
+    for j, k in enumerate(kappa):
+        sysj = fb.build_system(case, mu=0.0, kappa=k)
+        A0 = sysj(0.0)
+        assert np.array_equal(A0, sysj(1.3))  # constant in hover
+        s = np.linalg.eigvals(A0)
+        top = s[np.argmax(s.real)]
+        assert m.spectral_radius[0, j] == pytest.approx(np.exp(2 * np.pi * s.real.max()), rel=1e-10)
+        assert m.max_real_exponent[0, j] == pytest.approx(top.real, rel=1e-10, abs=1e-12)
+        assert m.frequency[0, j] == pytest.approx(abs(top.imag), rel=1e-10, abs=1e-12)
+        assert m.frozen_max_real[0, j] == pytest.approx(s.real.max(), rel=1e-12, abs=1e-14)
+        assert np.sort(np.abs(m.multipliers[0, j])) == pytest.approx(
+            np.sort(np.exp(2 * np.pi * s.real)), rel=1e-10)
+    assert np.array_equal(m.stable, m.frozen_stable)
+    # both verdicts occur on this row, so the comparison is not vacuous
+    assert m.stable.any() and not m.stable.all()
+
+
+def test_rigid_flap_map_against_the_analytic_flap_equation():
+    # MODEL.md section 4: the bundled rigid_flap case (e = 0, no reversed flow, no
+    # non-circulatory terms) obeys beta'' + g/8 (1 + 4/3 mu sin psi) beta'
+    # + (1 + g/8 (4/3 mu cos psi + mu^2 sin 2 psi)) beta = 0. Its [Q] is integrated here
+    # directly with DOP853 (rtol 1e-12); the map at rtol = 1e-9 agrees to 1e-8 (the
+    # finite-element blade with EI = 1e8 departs from a rigid one by about 1e-10).
+    import math
+
+    from scipy.integrate import solve_ivp
+
+    from floquet_blade.aero import lock_number
+
+    rf = fb.load_case("rigid_flap")
+    g = lock_number(rf)
+    mus = [0.0, 0.4, 0.8, 1.2]
+    m = fb.stability_map(rf, mu=mus, progress=False, rtol=1e-9)
+    assert np.all(m.status == "ok")
+
+    def A(psi, mu):
+        c = g / 8 * (1 + 4 / 3 * mu * math.sin(psi))
+        k = 1 + g / 8 * (4 / 3 * mu * math.cos(psi) + mu ** 2 * math.sin(2 * psi))
+        return np.array([[0.0, 1.0], [-k, -c]])
+
+    for i, mu in enumerate(mus):
+        sol = solve_ivp(lambda t, y: (A(t, mu) @ y.reshape(2, 2)).ravel(), (0.0, 2 * np.pi),
+                        np.eye(2).ravel(), method="DOP853", rtol=1e-12, atol=1e-14)
+        want = np.linalg.eigvals(sol.y[:, -1].reshape(2, 2))
+        got = m.multipliers[i]
+        for lam in want:
+            assert np.min(np.abs(got - lam)) < 1e-8 * abs(lam)
+        assert m.spectral_radius[i] == pytest.approx(np.abs(want).max(), rel=1e-8)
+        assert m.kind[i] == "bending"
+
+
+def test_map_command_on_a_local_dask_cluster(tmp_path, capsys):
+    # --dask without an address: the library starts (and closes) a LocalCluster of worker
+    # processes; the map equals the in-process one bit for bit
+    out = tmp_path / "dask"
+    grid = ["--mu", "0:1:3", "--kappa", "0.4,0.6", "--steps", "128"]
+    assert cli.main(["map", "uniform", *grid, "--dask", "--workers", "2", "--out", str(out),
+                     "--no-progress"]) == 0
+    got = MapResult.load(out / "uniform-map.nc")
+    assert got.info["executor"] == "dask"
+    ref = fb.stability_map(fb.load_case("uniform"), mu=np.linspace(0, 1, 3), kappa=[0.4, 0.6],
+                           steps=128, progress=False)
+    assert got.equals(ref)
+    capsys.readouterr()
