@@ -142,11 +142,32 @@ def test_hover_is_constant_coefficient(uniform):
     assert res.mode_kind.count("torsion") == 2 and res.mode_kind.count("bending") == 4
 
 
-def test_time_domain_growth_matches_spectral_radius(uniform):
-    case = uniform.with_(mu=0.3, kappa=0.4, bending_modes=1, torsion_modes=1, elements=6)
-    res = analyze(case)
-    sim = fb.simulate(res.system, np.ones(res.system.n), periods=6)
-    assert sim.growth_per_period == pytest.approx(res.spectral_radius, rel=2e-3)
+def test_time_domain_response_is_the_monodromy_power():
+    """CH-34, kappa = 0.4, mu = 0.22 (torsionally unstable): the free response to a twist
+    disturbance, integrated directly over 8 revolutions (DOP853, rtol 1e-8), is
+    x(2 pi k) = Q^k x0 at every revolution, and grows by the spectral radius per rev."""
+    res = analyze(fb.load_case("ch34"), mu=0.22, kappa=0.4)
+    assert res.spectral_radius > 1.5                    # the premise: an unstable point
+    x0 = np.zeros(res.system.n)
+    x0[res.kinds.index("torsion")] = 0.01               # 0.01 rad of tip twist
+    periods = 8
+    sim = fb.simulate(res.system, x0, periods=periods, rtol=1e-8)
+    Q = res.floquet.monodromy
+    idx = [int(np.argmin(np.abs(sim.t - 2 * np.pi * k))) for k in range(periods + 1)]
+    np.testing.assert_allclose(sim.t[idx], 2 * np.pi * np.arange(periods + 1), atol=1e-12)
+    xk = x0
+    for k in range(1, periods + 1):
+        xk = Q @ xk
+        got = sim.x[idx[k]]
+        assert np.linalg.norm(got - xk) < 1e-6 * np.linalg.norm(xk)
+    # the dominant mode (a complex pair) over the run: its left eigenvector's component
+    # of the response grows by exactly |lambda| per rev
+    w, V = np.linalg.eig(Q.T)
+    left = V[:, np.argmax(np.abs(w))]
+    comp = np.abs(sim.x[idx] @ left)
+    np.testing.assert_allclose(comp[1:] / comp[:-1], res.spectral_radius, rtol=1e-5)
+    # and the simulation's own estimate from the response alone
+    assert sim.growth_per_period == pytest.approx(res.spectral_radius, rel=1e-2)
 
 
 # ---------------------------------------------------------------------------------------
