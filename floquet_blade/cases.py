@@ -54,6 +54,10 @@ TABLES: dict[str, type] = {
     "model": ModelSettings,
 }
 
+#: Largest tip speed ``omega * radius`` (m/s) a case file may give; above it the rotor speed
+#: or the radius is almost certainly in a wrong unit (rpm, ft).
+MAX_TIP_SPEED = 400.0
+
 #: Top-level keys other than the tables (``source`` is set from the file path, never read).
 TOP_KEYS = ("name", "calibrated", "notes", "units")
 
@@ -360,9 +364,38 @@ class _Reader:
                           f"missing: the file has no [{table}] table (it must give "
                           f"{', '.join(required)})")
         try:
-            return Case(**top, **parts, source=self.source)
+            case = Case(**top, **parts, source=self.source)
         except CaseError as e:
             self.reraise(e)
+        self.plausible(case)
+        return case
+
+    def plausible(self, case: Case) -> None:
+        """Catch values in a wrong unit that no blade could have (file values only)."""
+        ro, bl = case.rotor, case.blade
+        tip = ro.omega * ro.radius
+        if tip > MAX_TIP_SPEED:
+            self.fail("rotor.omega", ro.omega,
+                      f"the tip speed omega * radius = {tip:.0f} m/s is beyond any rotor (the "
+                      f"speed of sound is about 340 m/s; allowed up to {MAX_TIP_SPEED:.0f} m/s): "
+                      f"omega is in rad/s (rpm * pi / 30) and radius in m",
+                      line_key=("rotor", "omega"))
+        span = ro.radius - ro.hinge_offset
+        chord = np.max(bl.at("chord", np.linspace(ro.hinge_offset, ro.radius, 201)))
+        if chord >= span:
+            self.fail("blade.chord", bl.chord,
+                      f"a chord of {chord:g} m on a blade {span:g} m long (radius - "
+                      f"hinge_offset): the chord must be shorter than the blade; chord is in m",
+                      line_key=("blade", "chord"))
+        r = np.linspace(ro.hinge_offset, ro.radius, 201) if bl.r is None else np.asarray(bl.r)
+        off = np.abs(bl.at("x_theta", r)) - bl.at("chord", r)
+        if np.any(off > 0):
+            i = int(np.argmax(off))
+            self.fail("blade.x_theta", bl.x_theta,
+                      f"|x_theta| = {abs(float(bl.at('x_theta', r[i]))):g} m exceeds the chord "
+                      f"{float(bl.at('chord', r[i])):g} m at r = {r[i]:g} m: the centre of mass "
+                      f"must lie on the section, |x_theta| <= chord; x_theta is in metres "
+                      f"(not chords or per cent)", line_key=("blade", "x_theta"))
 
     def value_top(self, key: str, kind: str, raw: Any) -> Any:
         ok = isinstance(raw, bool) if kind == "bool" else isinstance(raw, str)

@@ -575,3 +575,37 @@ def test_docs_describe_every_key():
 
     case = fbc.case_from_dict(tomllib.loads(max(blocks, key=len)))
     assert case.name
+
+
+# ---------------------------------------------------------------------------------------
+# values in a wrong unit that no blade could have
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "old, new, field, fragment",
+    [
+        # 221 rpm written as rad/s: tip speed 1768 m/s
+        ("omega = 23.0", "omega = 221.0", "rotor.omega", "rad/s (rpm * pi / 30)"),
+        # radius in ft (28 ft) with omega in rad/s would still be 644 m/s
+        ("radius = 8.0", "radius = 28.0", "rotor.omega", "tip speed"),
+        # chord in inches (16.4 in) on an 8 m blade
+        ("chord = 0.4", "chord = 16.4", "blade.chord", "shorter than the blade"),
+        # x_theta in per cent of chord
+        ("chord = 0.4", "chord = 0.4\nx_theta = 5.0", "blade.x_theta", "|x_theta| <= chord"),
+    ],
+)
+def test_wrong_unit_is_refused(tmp_path, old, new, field, fragment):
+    p = write(tmp_path, replace_line(MINIMAL, old, new))
+    err = expect_error(p, field, fragment)
+    assert "line " in str(err)
+
+
+def test_plausibility_limits_are_not_too_tight(tmp_path):
+    """A fast real rotor (tip speed 230 m/s) and a centre of mass at the leading edge of a
+    tapered blade load; the limit is the chord at each station."""
+    text = replace_line(MINIMAL, "omega = 23.0", "omega = 28.75")
+    text = replace_line(text, "chord = 0.4", "r = [0.3, 8.0]\nchord = [0.5, 0.3]\nx_theta = [0.45, -0.3]")
+    case = fb.load_case(write(tmp_path, text))
+    assert case.rotor.omega * case.rotor.radius == pytest.approx(230.0)
+    bad = replace_line(text, "x_theta = [0.45, -0.3]", "x_theta = [0.45, -0.31]")
+    err = expect_error(write(tmp_path, bad, "bad.toml"), "blade.x_theta", "r = 8 m")
+    assert err.value == (0.45, -0.31)

@@ -142,3 +142,17 @@ def test_errors_and_plot():
     from matplotlib.figure import Figure
     assert isinstance(gs.plot(), Figure)
     assert "generalized mass" in gs.table()
+
+
+def test_table5_critical_damping_and_tables_4a_4b():
+    """Table 5 of CR-2379: critical damping 2 sqrt(alpha_i gamma_i) = 2 alpha_i omega_i for
+    the uncoupled modes; with zeta = 1 the modal damping equals it exactly."""
+    gs = generalized(make_case(x_theta=0.0254, rotor={"flap_damper": 0.0}, bending_modes=2,
+                               torsion_modes=2))
+    np.testing.assert_allclose(gs.critical_damping, 2 * np.diag(gs.M) * gs.frequencies, rtol=1e-9)
+    one = generalized(make_case(x_theta=0.0254, rotor={"flap_damper": 0.0}, bending_modes=2,
+                                torsion_modes=2, damping_ratio=1.0))
+    np.testing.assert_allclose(np.diag(one.C), gs.critical_damping, rtol=1e-12)
+    text = gs.table()
+    assert "Table 4a" in text and "Table 4b" in text and "Table 5" in text
+    assert f"{gs.critical_damping[0]:.4e}" in text

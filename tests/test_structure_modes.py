@@ -174,3 +174,20 @@ def test_fan_series_keep_their_kind_through_a_bending_torsion_crossing():
     assert np.all(np.diff(s["B3"]) > 0)
     from matplotlib.figure import Figure
     assert isinstance(fan.plot(), Figure)
+
+
+@pytest.mark.parametrize("formulation", ["houbolt-brooks", "second-order"])
+def test_rigid_flap_stays_at_one_per_rev_with_a_centre_of_mass_offset(formulation):
+    """Hinged at the axis, (w, theta) = (r, 0) solves the coupled equations at omega = Omega
+    for any x_theta(r): the torsion equation's inertial coupling -omega^2 m x_theta r and
+    the centrifugal one +Omega^2 m r x_theta w' cancel (MODEL.md's sign of the
+    Omega^2 m r x_theta theta w' term; the opposite sign would leave 2 Omega^2 m x_theta r)."""
+    case = make_case({"radius": 7.0, "root": "hinged", "omega": 25.0},
+                     {"mass": (12.0, 9.0, 7.0), "EI": (3e5, 1e5, 4e4), "GJ": 5e4,
+                      "I_theta": (0.3, 0.2, 0.1), "x_theta": (0.02, 0.04, 0.05), "r": (0.0, 3.5, 7.0)},
+                     elements=10, formulation=formulation)
+    res = modes(case, n_bending=1, n_torsion=1)
+    assert res.frequencies[0] == pytest.approx(25.0, rel=1e-10)
+    w, _, th = res.shapes(np.linspace(0, 7, 9))
+    np.testing.assert_allclose(w[0], np.linspace(0, 1, 9), atol=1e-9)
+    np.testing.assert_allclose(th[0], 0.0, atol=1e-10)

@@ -117,8 +117,19 @@ class GeneralizedStructure:
         """
         return self.fem.interpolate(self.vectors, r)
 
+    @property
+    def critical_damping(self) -> np.ndarray:
+        """``2 sqrt(alpha_ii gamma_ii)`` per coordinate (N s per unit q), CR-2379 Table 5's
+        critical damping: ``beta_ii = zeta * critical_damping`` for the modal ratio ``zeta``."""
+        return 2.0 * np.sqrt(np.abs(np.diag(self.M) * np.diag(self.K)))
+
     def table(self, digits: int = 4) -> str:
-        """The generalized mass, damping and stiffness tables (CR-2379 Tables 4a, 4b, 5)."""
+        """The generalized mass, damping and stiffness tables (CR-2379 Tables 4a, 4b, 5).
+
+        Tables 4a and 4b of CR-2379 are the mass ``alpha_ij`` and stiffness ``gamma_ij`` of
+        the uncoupled modes at ``x_theta = 0.0254 m``; Table 5 lists per mode ``alpha_i``,
+        the critical damping ``2 sqrt(alpha_i gamma_i)`` and ``gamma_i``.
+        """
         def fmt(A, title):
             A = np.where(np.abs(A) < 1e-12 * max(np.max(np.abs(A)), 1e-300), 0.0, A)  # round-off
             head = " " * 6 + "".join(f"{lab:>13}" for lab in self.labels)
@@ -128,11 +139,20 @@ class GeneralizedStructure:
 
         x = self.case.blade.x_theta
         xs = f"{x:g} m" if np.ndim(x) == 0 else "spanwise table"
+        t5 = [f"{'':>6}{'alpha_i':>13}{'crit. damp.':>13}{'gamma_i':>13}{'omega_i':>13}",
+              *(f"{lab:>6}{a:13.{digits}e}{c:13.{digits}e}{g:13.{digits}e}{w:13.{digits}e}"
+                for lab, a, c, g, w in zip(self.labels, np.diag(self.M), self.critical_damping,
+                                           np.diag(self.K), self.frequencies))]
         return "\n\n".join([
             f"{self.case.name}: {self.basis} basis, {self.case.model.formulation}, x_theta = {xs}",
-            fmt(self.M, "generalized mass alpha_ij"),
-            fmt(self.C, "generalized damping beta_ij (N s per unit q)"),
-            fmt(self.K, "generalized stiffness gamma_ij"),
+            fmt(self.M, "generalized mass alpha_ij (CR-2379 Table 4a)"),
+            fmt(self.C, "generalized damping beta_ij (zeta = "
+                        f"{self.case.model.damping_ratio:g})"),
+            fmt(self.K, "generalized stiffness gamma_ij (CR-2379 Table 4b)"),
+            "\n".join(["CR-2379 Table 5: diagonal mass, critical damping 2 sqrt(alpha_i gamma_i) "
+                       "and stiffness; omega_i of the basis mode (rad/s)", *t5]),
+            "SI units; a bending coordinate q_i is 1 m of peak flap, a torsion coordinate "
+            "1 rad of peak twist (alpha: kg or kg m, gamma: N/m or N, ...)",
         ])
 
     def plot(self, n_points: int = 101):
