@@ -229,12 +229,17 @@ def fe_structure():
     return case, generalized(case)
 
 
-@pytest.mark.parametrize("mu,psi_deg,x_ea", [(0.35, 250.0, 0.37), (0.8, 300.0, 0.18),
-                                             (0.25, 60.0, 0.25)])
-def test_fe_shapes_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea):
-    """Tapered chord, cutout, reversed flow, non-circulatory terms; any x_ea."""
+@pytest.mark.parametrize("mu,psi_deg,x_ea,switches", [
+    (0.35, 250.0, 0.37, {}), (0.8, 300.0, 0.18, {}), (0.25, 60.0, 0.25, {}),
+    (0.8, 300.0, 0.18, {"reversed_flow": False}),
+    (0.6, 270.0, 0.42, {"noncirculatory": False}),
+    (0.6, 230.0, 0.3, {"reversed_flow": False, "noncirculatory": False, "tip_loss": 0.97}),
+])
+def test_fe_shapes_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea, switches):
+    """Tapered chord, cutout, reversed flow, non-circulatory terms; any x_ea; each switch
+    of MODEL.md section 4 (the reference applies it term by term)."""
     case, st = fe_structure
-    case = case.with_(x_ea=x_ea)
+    case = case.with_(x_ea=x_ea, **switches)
     psi = math.radians(psi_deg)
     ref = _strip_matrices_reference(case, st, mu, psi, x_ea)
     M_a, C_a, K_a = AeroModel(case, st).matrices(mu=mu, psi=np.array([psi]))

@@ -142,6 +142,18 @@ def test_hover_is_constant_coefficient(uniform):
     assert res.mode_kind.count("torsion") == 2 and res.mode_kind.count("bending") == 4
 
 
+@pytest.mark.parametrize("kappa", [0.45, 0.55])
+def test_resolved_frequencies_continue_from_hover(uniform, kappa):
+    """The frequency ambiguity (Im s known up to an integer per rev) is resolved on the
+    branch that continues the hover eigenvalues: at small mu every resolved exponent is
+    next to one of eig(A) at mu = 0 (within 0.1 per rev; an alias would be >= 0.9 away)."""
+    hover = np.linalg.eigvals(build_system(uniform, mu=0.0, kappa=kappa)(0.0))
+    for mu in (0.1, 0.2):
+        s = analyze(uniform, mu=mu, kappa=kappa).exponents
+        assert max(np.min(np.abs(hover - z)) for z in s) < 0.1
+        assert max(np.min(np.abs(s - z)) for z in hover) < 0.1
+
+
 def test_time_domain_response_is_the_monodromy_power():
     """CH-34, kappa = 0.4, mu = 0.22 (torsionally unstable): the free response to a twist
     disturbance, integrated directly over 8 revolutions (DOP853, rtol 1e-8), is
