@@ -1213,7 +1213,7 @@ class MapResult:
                 label, level = "max real exponent (per rev)", 0.0
         fz = self.frozen_max_real[idx]
         if ax is None:
-            fig, ax = plt.subplots(figsize=(6.4, 4.8))
+            fig, ax = plt.subplots(figsize=(6.4, 5.2), layout="constrained")
         else:
             fig = ax.figure
         title = self.inputs.get("case", {}).get("name") or self.inputs.get("callable", "")
@@ -1234,7 +1234,7 @@ class MapResult:
             cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.6")
             mesh = ax.pcolormesh(x, y, np.ma.masked_invalid(val).T, shading="nearest", cmap=cmap,
                                  norm=TwoSlopeNorm(vcenter=level, vmin=lo, vmax=hi))
-            fig.colorbar(mesh, ax=ax, label=label)
+            fig.colorbar(mesh, ax=ax, label=label, ticks=_two_sided_ticks(lo, level, hi))
             handles = []
             from matplotlib.lines import Line2D
 
@@ -1250,7 +1250,9 @@ class MapResult:
                                    linestyles="--")
                     handles.append(Line2D([], [], color="C2", lw=1.5, ls="--",
                                           label="frozen-azimuth boundary"))
-                ax.legend(handles=handles, loc="best", fontsize="small", framealpha=0.8)
+                # below the axes: the map's corners are often where the boundary runs
+                ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12),
+                          ncol=len(handles), fontsize="small", frameon=False)
             ax.set_xlabel(xn)
             ax.set_ylabel(yn)
         else:
@@ -1265,15 +1267,50 @@ class MapResult:
                 lines = [("", val, fz)]
             for i, (lab, v, f) in enumerate(lines):
                 ax.plot(x, v, color=f"C{i}", marker=".", label=(lab or label))
-                if frozen:
+                if not frozen:
+                    continue
+                if quantity == "max_real_exponent":  # same units: the frozen curve itself
                     ax.plot(x, f, color=f"C{i}", ls="--", lw=1,
                             label=f"frozen-azimuth max Re {lab}".strip())
+                else:  # other units: where the frozen-azimuth verdict changes
+                    for k, xc in enumerate(_zero_crossings(x, f)):
+                        ax.axvline(xc, color=f"C{i}", ls="--", lw=1,
+                                   label=None if k else f"frozen-azimuth boundary {lab}".strip())
             ax.axhline(level, color="k", lw=1, label=r"stability boundary $|\lambda| = 1$")
             ax.set_xlabel(xn)
-            ax.set_ylabel(label if frozen is False else label + " / frozen max Re")
+            ax.set_ylabel(label if quantity == "spectral_radius" or not frozen
+                          else label + " / frozen max Re")
             ax.legend(fontsize="small")
         ax.set_title(title)
         return fig
+
+
+def _two_sided_ticks(lo: float, level: float, hi: float) -> np.ndarray:
+    """Colour-bar ticks on both sides of ``level`` (a two-slope norm squeezes one side)."""
+    from matplotlib.ticker import MaxNLocator
+
+    loc = MaxNLocator(nbins=4)
+    below = [t for t in loc.tick_values(lo, level) if lo <= t < level]
+    above = [t for t in loc.tick_values(level, hi) if level < t <= hi]
+    return np.array([*below, level, *above])
+
+
+def _zero_crossings(x: np.ndarray, f: np.ndarray) -> list[float]:
+    """Where the sampled ``f(x)`` changes sign, by linear interpolation (NaNs skipped).
+
+    >>> _zero_crossings(np.array([0.0, 1.0, 2.0, 3.0]), np.array([-1.0, 1.0, 3.0, -1.0]))
+    [0.5, 2.75]
+    """
+    out = []
+    ok = np.isfinite(f)
+    xs, fs = np.asarray(x, float)[ok], np.asarray(f, float)[ok]
+    for i in range(len(xs) - 1):
+        a, b = fs[i], fs[i + 1]
+        if a == 0.0:
+            out.append(float(xs[i]))
+        elif a * b < 0:
+            out.append(float(xs[i] - a * (xs[i + 1] - xs[i]) / (b - a)))
+    return out
 
 
 # =========================================================================================
@@ -1295,10 +1332,23 @@ class EccentricityCheck:
     map: MapResult
     critical: dict[str, float]
 
+    def __post_init__(self):
+        if set(self.map.dims) != {"formulation", "x_theta"}:
+            raise InputError("map", list(self.map.dims), "a map over the axes 'formulation' "
+                             "and 'x_theta' (in either order)")
+
+    def _radius(self) -> np.ndarray:
+        """Spectral radius as ``(formulation, x_theta)`` whatever the map's axis order."""
+        r = self.map.spectral_radius
+        return r if self.map.dims[0] == "formulation" else r.T
+
     def first_unstable(self, formulation: str) -> float | None:
         """Smallest swept ``x_theta`` at which ``formulation`` is unstable or fails (None if never)."""
-        f = list(self.map.axes["formulation"]).index(formulation)
-        bad = ~self.map.stable[f]
+        forms = [str(f) for f in self.map.axes["formulation"]]
+        if formulation not in forms:
+            raise InputError("formulation", formulation, f"one of {forms}")
+        with np.errstate(invalid="ignore"):
+            bad = ~(self._radius()[forms.index(formulation)] < 1.0)
         x = self.map.axes["x_theta"]
         return float(x[np.argmax(bad)]) if bad.any() else None
 
@@ -1311,12 +1361,13 @@ class EccentricityCheck:
         import matplotlib.pyplot as plt
 
         if ax is None:
-            fig, ax = plt.subplots(figsize=(6.4, 4.4))
+            fig, ax = plt.subplots(figsize=(6.4, 5.4), layout="constrained")
         else:
             fig = ax.figure
         x = self.map.axes["x_theta"]
+        radius = self._radius()
         for i, form in enumerate(self.map.axes["formulation"]):
-            r = self.map.spectral_radius[i]
+            r = radius[i]
             with np.errstate(invalid="ignore"):
                 over = r > cap
             ax.semilogy(x, np.where(over, cap, r), marker=".", color=f"C{i}", label=str(form))
@@ -1329,13 +1380,18 @@ class EccentricityCheck:
                         label=f"{form}: point failed (see map.error)")
         ax.axhline(1.0, color="k", lw=1, label=r"$|\lambda| = 1$")
         styles = {"2-mode": ":", "n-mode": "-.", "FE": "--"}
+        model = self.map.inputs.get("case", {}).get("model", {})
+        names = {"2-mode": "2-mode", "FE": "finite elements"}
+        if "bending_modes" in model and "torsion_modes" in model:
+            names["n-mode"] = f"{model['bending_modes']} + {model['torsion_modes']} modes"
         for name, xc in self.critical.items():
             if xc is not None and np.isfinite(xc):
                 ax.axvline(xc, color="0.3", ls=styles.get(name, "--"), lw=1,
-                           label=f"critical x_theta ({name}) = {xc:.3f} m")
+                           label=f"critical x_theta, {names.get(name, name)}: {xc:.3f} m")
         ax.set_xlabel("x_theta (m)")
         ax.set_ylabel(r"spectral radius $|\lambda|_{max}$")
-        ax.legend(fontsize="small")
+        ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2,
+                  frameon=False)
         name = self.map.inputs.get("case", {}).get("name", "")
         ax.set_title(f"{name}: Houbolt-Brooks versus second-order in flight")
         return fig

@@ -408,3 +408,39 @@ def test_plot_of_a_string_axis_draws_one_line_per_value():
     with pytest.raises(InputError) as err:
         m.plot(select={"mode": "critically"})
     assert err.value.field == "select['mode']"
+
+
+def test_plot_draws_the_frozen_boundary_where_the_verdict_changes():
+    # Mathieu: A(t) frozen-stable iff a > 2 q (module docstring of the first test), so
+    # at q = 0.8 the frozen-azimuth boundary lies between the grid values around a = 1.6
+    a = np.linspace(0.2, 2.5, 8)
+    m = fb.stability_map(mathieu, a=a, q=[0.8], progress=False, **STEPS)
+    ax = m.plot(select={"q": 0.8}).axes[0]
+    (line,) = [ln for ln in ax.lines if ln.get_label() == "frozen-azimuth boundary"]
+    xc = line.get_xdata()[0]
+    k = np.searchsorted(a, 1.6)
+    assert a[k - 1] < xc < a[k]
+    # in the units of the exponents the frozen curve itself is drawn
+    ax = m.plot("max_real_exponent", select={"q": 0.8}).axes[0]
+    (fz,) = [ln for ln in ax.lines if ln.get_label() == "frozen-azimuth max Re"]
+    assert np.array_equal(fz.get_ydata(), m.frozen_max_real[:, 0])
+
+
+def test_map_colour_bar_has_ticks_on_both_sides_of_the_boundary():
+    m = fb.stability_map(mathieu, a=np.linspace(0.2, 2.5, 8), q=np.linspace(0.1, 1.5, 5),
+                         progress=False, **STEPS)
+    fig = m.plot()
+    ticks = fig.axes[1].get_yticks()
+    rho = np.log10(m.spectral_radius)
+    assert rho.min() < 0 < rho.max()  # both stable and unstable points on this grid
+    assert (ticks < 0).any() and (ticks > 0).any() and 0.0 in ticks
+    assert ticks.min() >= rho.min() - 1e-12 and ticks.max() <= rho.max() + 1e-12
+
+
+def test_zero_crossings():
+    from floquet_blade.sweep import _zero_crossings
+
+    x = np.linspace(0.0, 1.0, 11)
+    assert _zero_crossings(x, x - 0.33) == pytest.approx([0.33])
+    assert _zero_crossings(x, np.where(x > 0.5, np.nan, x - 0.25)) == pytest.approx([0.25])
+    assert _zero_crossings(x, x + 1.0) == []

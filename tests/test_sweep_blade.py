@@ -241,3 +241,36 @@ def test_map_command_on_a_local_dask_cluster(tmp_path, capsys):
                            steps=128, progress=False)
     assert got.equals(ref)
     capsys.readouterr()
+
+
+@pytest.mark.filterwarnings("ignore::floquet_blade.errors.AccuracyWarning")
+def test_map_command_draws_the_eccentricity_check(case, tmp_path, monkeypatch, capsys):
+    # `map CASE --x_theta ... --axis formulation=houbolt-brooks,second-order` (axes in this
+    # order: x_theta first) draws the Houbolt-Brooks check with the structural critical values
+    from floquet_blade import sweep
+
+    drawn = []
+    plot = sweep.EccentricityCheck.plot
+
+    def spy(self, *a, **kw):
+        fig = plot(self, *a, **kw)
+        drawn.append((self, [ln.get_label() for ln in fig.axes[0].lines]))
+        return fig
+
+    monkeypatch.setattr(sweep.EccentricityCheck, "plot", spy)
+    out = tmp_path / "hb"
+    argv = ["map", "uniform", "--x_theta", "0:0.2:9", "--axis",
+            "formulation=houbolt-brooks,second-order", "--mu", "0.3", "--steps", "512",
+            "--out", str(out), "--no-progress"]
+    assert cli.main(argv) == 0
+    assert (out / "uniform-map.png").exists()
+    (chk, labels), = drawn
+    assert chk.map.dims == ("x_theta", "formulation")  # the single-valued mu axis dropped
+    xc = fb.critical_eccentricity(fb.load_case("uniform"), None, None)
+    assert chk.critical["FE"] == pytest.approx(xc)
+    assert any("finite elements" in lab for lab in labels)
+    # x_theta first here (the other order: test_houbolt_brooks_goes_unstable_...)
+    first = chk.first_unstable("houbolt-brooks")
+    assert first is not None and xc <= first <= xc + 0.2 / 8
+    assert chk.first_unstable("second-order") is None
+    capsys.readouterr()

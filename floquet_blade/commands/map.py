@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..sweep import MAP_RTOL
 
 #: the grid used when no axis is given: coarse enough for well under a minute on 2 cores
 DEFAULT_GRID = {"mu": "0:1.2:25", "kappa": "0.3:0.7:9"}
@@ -88,9 +89,11 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="points per batch (memory is bounded by it; default %(default)s)")
     p.add_argument("--steps", type=int, default=None, metavar="N",
                    help="integration steps per revolution (default: refined to tolerance)")
-    p.add_argument("--method", default=None, help="Floquet integration method (default magnus4)")
+    p.add_argument("--method", default=None,
+                   help="Floquet integration method (default: the library's, magnus6)")
     p.add_argument("--rtol", type=float, default=None, metavar="TOL",
-                   help="accuracy of the multipliers when --steps is not given (default 1e-6)")
+                   help="accuracy of the multipliers when --steps is not given "
+                        f"(default {MAP_RTOL:g})")
     p.add_argument("--quantity", default="spectral_radius",
                    choices=("spectral_radius", "max_real_exponent"), help="colour of the PNG")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -107,6 +110,25 @@ def _parse_axis(name: str, spec: str, option: str):
             raise InputError(option, spec, "a comma-separated list of names")
         return values
     return parse_grid(spec, option)
+
+
+def _eccentricity_map(result):
+    """The map without its single-valued axes if it runs over ``x_theta`` and both
+    formulations (drawn then as the Houbolt-Brooks check), else None."""
+    import dataclasses
+
+    keep = [n for n, v in result.axes.items() if len(v) > 1]
+    if set(keep) != {"x_theta", "formulation"}:
+        return None
+    if {str(f) for f in result.axes["formulation"]} != {"houbolt-brooks", "second-order"}:
+        return None
+    shape = tuple(len(result.axes[n]) for n in keep)
+    arrays = {k: getattr(result, k).reshape(shape) for k in (
+        "spectral_radius", "max_real_exponent", "frequency", "kind", "torsion_share",
+        "frozen_max_real", "status", "error")}
+    mult = result.multipliers.reshape(shape + result.multipliers.shape[-1:])
+    return dataclasses.replace(result, axes={n: result.axes[n] for n in keep},
+                               multipliers=mult, **arrays)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -173,7 +195,17 @@ def run(args: argparse.Namespace) -> int:
     png = stem.with_suffix(".png")
     select = {k: v[0] for k, v in result.axes.items() if len(v) == 1} if len(result.axes) > 2 else None
     try:
-        fig = result.plot(args.quantity, select=select)
+        ecc = _eccentricity_map(result)
+        if ecc is not None:  # x_theta x both formulations: with the critical values drawn
+            fig = sweep.EccentricityCheck(ecc, sweep._critical_values(case)).plot()
+            fixed = {k: v[0] for k, v in result.axes.items() if k not in ecc.axes}
+            if fixed:
+                ax = fig.axes[0]
+                ax.set_title(ax.get_title() + "  (" + ", ".join(
+                    f"{k} = {v:g}" if isinstance(v, (float, np.floating)) else f"{k} = {v}"
+                    for k, v in fixed.items()) + ")")
+        else:
+            fig = result.plot(args.quantity, select=select)
     except InputError as exc:  # more than two axes: no single picture
         print(f"floquet-blade map: no PNG ({exc})", file=sys.stderr)
     else:
