@@ -192,10 +192,17 @@ class FrozenQuartic:
     roots : ndarray
         ``(m, 4)`` per revolution (multiply by ``omega`` for rad/s).
     eta : ndarray
-        Coupling ratio (JA 21) at each root, ``(m, 4)``.
+        Coupling ratio at each root, ``(m, 4)``, general form
+        ``-(s^2 M_YX + s C_YX + K_YX) / (s^2 M_YY + s C_YY + K_YY)`` (every coupling,
+        apparent mass and ``x_theta`` included).
     labels : tuple of str
     omega : float
         Rotor speed (rad/s).
+    eta_ja : ndarray or None
+        Coupling ratio as JA 21 writes it, ``-(R11 + s S11) / (a_T s^2 + (b_T + p11) s +
+        g_T + q11)``: only the aerodynamic stiffness and damping couplings ``R11``,
+        ``S11`` in the numerator (azimuth time), ``(m, 4)``. With the EA on the quarter
+        chord it vanishes wherever the flow is forward.
     """
 
     case: Any
@@ -208,9 +215,13 @@ class FrozenQuartic:
     eta: np.ndarray
     labels: tuple[str, ...]
     omega: float
+    eta_ja: np.ndarray | None = None
 
     def plot(self):
         """Frozen roots (frequency and real part, per rev) and ``|eta|`` versus azimuth.
+
+        One colour per root (ordered by frequency at each azimuth); the lower panel shows the
+        general coupling ratio (dots) and JA 21's (``R11 + s S11`` only, crosses).
 
         Returns
         -------
@@ -221,11 +232,26 @@ class FrozenQuartic:
         fig, axes = plt.subplots(3, 1, figsize=(6.5, 7.5), sharex=True)
         deg = np.degrees(self.psi)
         up = self.roots.imag >= 0
+        colors = ["tab:purple", "tab:orange", "tab:green", "tab:red"]
         for k in range(self.roots.shape[1]):
             sel = up[:, k]
-            axes[0].plot(deg[sel], self.roots.imag[sel, k], ".", ms=3)
-            axes[1].plot(deg[sel], self.roots.real[sel, k], ".", ms=3)
-            axes[2].semilogy(deg[sel], np.abs(self.eta[sel, k]), ".", ms=3)
+            if not sel.any():
+                continue
+            c = colors[k % len(colors)]
+            name = {2: "lower-frequency root", 3: "higher-frequency root"}.get(k, f"root {k}")
+            axes[0].plot(deg[sel], self.roots.imag[sel, k], ".", ms=3, color=c, label=name)
+            axes[1].plot(deg[sel], self.roots.real[sel, k], ".", ms=3, color=c)
+            with np.errstate(divide="ignore"):
+                axes[2].semilogy(deg[sel], np.abs(self.eta[sel, k]), ".", ms=3, color=c)
+                if self.eta_ja is not None:
+                    ja = np.abs(self.eta_ja[sel, k])
+                    pos = ja > 0
+                    axes[2].semilogy(deg[sel][pos], ja[pos], "x", ms=3, color=c)
+        axes[2].plot([], [], "k.", ms=3, label="general form")
+        if self.eta_ja is not None:
+            axes[2].plot([], [], "kx", ms=3, label="JA 21 (R11 + s S11)")
+        axes[2].legend(fontsize=8)
+        axes[0].legend(fontsize=8, ncol=2)
         axes[0].set_ylabel("frequency (per rev)")
         axes[1].set_ylabel("real part (per rev)")
         axes[1].axhline(0.0, color="0.5", lw=0.6)
@@ -258,6 +284,14 @@ def frozen_quartic(case, mu: float | None = None, kappa: float | None = None, ps
     Returns
     -------
     FrozenQuartic
+
+    Examples
+    --------
+    >>> import floquet_blade as fb
+    >>> case = fb.load_case("uniform").with_(bending_modes=1, torsion_modes=1)
+    >>> fq = frozen_quartic(case, mu=0.3, psi=np.linspace(0.0, 2 * np.pi, 5))
+    >>> fq.roots.shape, fq.eta.shape, fq.eta_ja.shape
+    ((5, 4), (5, 4), (5, 4))
     """
     from .aero import AeroModel, resolve_case
 
@@ -284,5 +318,13 @@ def frozen_quartic(case, mu: float | None = None, kappa: float | None = None, ps
     coeffs = characteristic_polynomial(M, C, K)
     roots = polynomial_roots(coeffs)
     eta = coupling_ratio(roots, M, C, K)
+    X, Y = order
+    ex = lambda a: a[:, None]  # noqa: E731
+    # JA 21: the torsion row's full diagonal (structure + aero: a_T, b_T + p11, g_T + q11),
+    # only the aerodynamic couplings R11, S11 above (azimuth time)
+    eta_ja = ja21_coupling_ratio(roots, M[1, 1], ex(C[:, 1, 1]), ex(K[:, 1, 1]), p11=0.0,
+                                 q11=0.0, R11=ex(K_a[:, Y, X] / Om ** 2),
+                                 S11=ex(C_a[:, Y, X] / Om))
     return FrozenQuartic(case=case, psi=psi, M=M, C=C, K=K, coefficients=coeffs, roots=roots,
-                         eta=eta, labels=tuple(structure.labels[i] for i in order), omega=Om)
+                         eta=eta, labels=tuple(structure.labels[i] for i in order), omega=Om,
+                         eta_ja=eta_ja)

@@ -88,5 +88,40 @@ def test_quartic_needs_two_modes_and_plots(two_mode):
         frozen_quartic(two_mode.with_(bending_modes=2))
     fig = frozen_quartic(two_mode, mu=0.3).plot()
     assert isinstance(fig, matplotlib.figure.Figure)
+    labels = fig.axes[2].get_legend_handles_labels()[1]
+    assert "general form" in labels and "JA 21 (R11 + s S11)" in labels
     with pytest.raises(InputError):
         characteristic_polynomial(np.eye(3), np.eye(3), np.eye(3))
+
+
+def test_ja21_coupling_ratio_on_ch34_follows_ja():
+    """CH-34, kappa = 0.5 (EA on the quarter chord), mu = 0.22, x_theta = 0.
+
+    JA 21 as the seed writes it, ``eta = -(R11 + s S11) / (a_T s^2 + (b_T + p11) s + g_T
+    + q11)``: (i) it is the same number built from the named coefficients of
+    ``fb.aero_coefficients`` and the structural diagonal; (ii) it is exactly zero wherever
+    the flow is forward on the whole lifting span (R11 = S11 = 0 there, MODEL.md section 4);
+    (iii) JA reports the coupling ratio largest near psi = 270 deg (reference README,
+    qualitative: the seed's figure is not readable numerically)."""
+    case = fb.load_case("ch34")
+    psi = np.linspace(0.0, 2 * np.pi, 73)
+    fq = frozen_quartic(case, psi=psi)
+    st = fb.generalized(case)
+    co = fb.aero_coefficients(case, psi=psi)
+    om = case.rotor.omega
+    X, Y = st.kinds.index("bending"), st.kinds.index("torsion")
+    s = fq.roots
+    col = lambda a: np.asarray(a)[:, None]  # noqa: E731
+    want = ja21_coupling_ratio(s, (st.M[Y, Y] + co.M_a[Y, Y]), st.C[Y, Y] / om,
+                               st.K[Y, Y] / om ** 2, p11=col(co.p11[0] / om),
+                               q11=col(co.q11[0] / om ** 2), R11=col(co.R11[0] / om ** 2),
+                               S11=col(co.S11[0] / om))
+    np.testing.assert_allclose(fq.eta_ja, want, rtol=1e-10, atol=1e-15)
+    r0 = max(case.rotor.hinge_offset, case.blade.root_cutout)
+    forward = -case.mu * case.rotor.radius * np.sin(psi) <= r0
+    assert forward.sum() > 40 and not np.all(forward)
+    assert np.all(np.abs(fq.eta_ja[forward]) <= 1e-12 * np.max(np.abs(fq.eta_ja)))
+    # the bending root (lowest positive frequency): largest |eta| on the retreating side
+    k = np.argmin(np.where(s.imag > 0, s.imag, np.inf), axis=1)
+    eta_b = np.abs(fq.eta_ja[np.arange(psi.size), k])
+    assert 240.0 <= np.degrees(psi[np.argmax(eta_b)]) <= 300.0

@@ -7,7 +7,8 @@ Examples of use::
 
 Prints the eigenvalues of ``A(psi)`` with the azimuth frozen (per rev, kind of each root)
 every ``--every`` degrees and the extremes of the real part; for a 2-mode case (one bending,
-one torsion coordinate) also the JA 22 quartic's coupling ratio ``eta`` (JA 21). Writes
+one torsion coordinate) also the coupling ratio ``eta`` of the quartic's bending root, in
+the general form and as JA 21 writes it (``R11 + s S11`` only). Writes
 ``<name>-frozen-mu<mu>-kappa<kappa>.png`` into ``--out``. Frozen roots are a diagnostic:
 stability in forward flight is decided by the Floquet multipliers (``floquet-blade floquet``).
 """
@@ -61,11 +62,15 @@ def run(args: argparse.Namespace) -> int:
 
         fq = frozen_quartic(fz.case, psi=psi)
         k = np.argmin(np.where(fq.roots.imag > 0, np.abs(fq.roots.imag), np.inf), axis=1)
-        eta = fq.eta[np.arange(psi.size), k]
-        i = int(np.argmax(np.abs(eta)))
-        print(f"\n2-mode quartic (JA 22): coupling ratio eta of the bending root (JA 21): "
-              f"|eta| from {np.abs(eta).min():.4g} to {np.abs(eta).max():.4g} "
-              f"(largest at psi = {np.degrees(psi[i]):.1f} deg)")
+        rows = np.arange(psi.size)
+        print("\n2-mode quartic (JA 22): coupling ratio eta of the bending root, torsion per "
+              "unit bending (rad per m of tip flap)")
+        for tag, arr in (("general form (all couplings)", fq.eta),
+                         ("JA 21 (R11 + s S11 only)", fq.eta_ja)):
+            eta = np.abs(arr[rows, k])
+            i = int(np.argmax(eta))
+            print(f"  {tag:<29}: |eta| from {eta.min():.4g} to {eta.max():.4g} "
+                  f"(largest at psi = {np.degrees(psi[i]):.1f} deg)")
         if not args.no_plot:
             figs.append(("quartic", fq.plot))
     if figs:
