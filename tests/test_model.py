@@ -154,6 +154,22 @@ def test_resolved_frequencies_continue_from_hover(uniform, kappa):
         assert max(np.min(np.abs(s - z)) for z in hover) < 0.1
 
 
+def test_another_mu_or_kappa_does_not_reassemble_the_structure(uniform):
+    """The structure is built once per [rotor]/[blade]/[model]; changing mu or kappa
+    re-evaluates only the aerodynamics."""
+    import importlib
+
+    gen = importlib.import_module("floquet_blade.structure.generalized")._generalized
+    build_system(uniform, mu=0.1)
+    misses = gen.cache_info().misses
+    for mu, kappa in ((0.2, 0.4), (0.35, 0.55), (0.0, 0.5)):
+        build_system(uniform, mu=mu, kappa=kappa)
+    assert gen.cache_info().misses == misses
+    changed = uniform.with_(GJ=1.2345 * np.max(uniform.blade.GJ))   # a structural change
+    build_system(changed, mu=0.1)                                   # does rebuild
+    assert gen.cache_info().misses == misses + 1
+
+
 def test_time_domain_response_is_the_monodromy_power():
     """CH-34, kappa = 0.4, mu = 0.22 (torsionally unstable): the free response to a twist
     disturbance, integrated directly over 8 revolutions (DOP853, rtol 1e-8), is
