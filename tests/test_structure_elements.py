@@ -147,3 +147,22 @@ def test_assembled_mass_is_symmetric_and_elements_add_up():
     u[0::3] = 1.0
     full = fem.parts["M0"]
     assert u @ full @ u == pytest.approx(9.0 * 7.7, rel=1e-13)
+
+
+def test_four_gauss_points_are_exact_for_linear_properties_inside_an_element():
+    """Properties linear inside an element (stations not on the nodes) make every integrand
+    a polynomial of degree <= 7 (m N_w^2, T w'^2 with a cubic T), which 4-point Gauss
+    integrates exactly: 4 and 9 points agree to rounding; 2 points do not."""
+    case = Case(name="u", rotor=Rotor(radius=8.0, hinge_offset=0.3, omega=23.0),
+                blade=BladeProperties(mass=(12.0, 7.0), EI=(2e5, 6e4), GJ=(8e4, 3e4),
+                                      I_theta=(0.2, 0.05), chord=0.4, x_theta=(0.01, 0.04),
+                                      r=(0.3, 8.0)),
+                aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5), model=ModelSettings(elements=3))
+    a, b, c = (fe_model(case, gauss_points=g).parts for g in (4, 9, 2))
+    for k in ("M0", "M1", "M2", "K_el", "K_cf", "K1", "K2"):
+        np.testing.assert_allclose(a[k], b[k], rtol=1e-12, atol=1e-12 * np.max(np.abs(b[k])))
+    assert not np.allclose(c["K_cf"], b["K_cf"], rtol=1e-6)
+    # the total flap mass of a rigid translation is int m dr = (12 + 7) / 2 * 7.7 exactly
+    u = np.zeros(12)
+    u[0::3] = 1.0
+    assert u @ a["M0"] @ u == pytest.approx(9.5 * 7.7, rel=1e-13)

@@ -191,3 +191,21 @@ def test_rigid_flap_stays_at_one_per_rev_with_a_centre_of_mass_offset(formulatio
     w, _, th = res.shapes(np.linspace(0, 7, 9))
     np.testing.assert_allclose(w[0], np.linspace(0, 1, 9), atol=1e-9)
     np.testing.assert_allclose(th[0], 0.0, atol=1e-10)
+
+
+def test_escaped_houbolt_brooks_roots_are_torsion():
+    """Uniform hinged blade: the Houbolt-Brooks mass is singular at x_theta = sqrt(I/m)
+    exactly (docs/structure.md). Just beyond it the roots with omega^2 < 0 are torsion roots
+    that escaped through infinity (CR-2379 Table 3 lists them as omega_T^2); their kinetic
+    split would call them bending (w ~ -x theta, m x^2 > I_theta), the strain split does not."""
+    xc = np.sqrt(0.081 / 9.0)
+    base = make_case({"radius": 8.0, "hinge_offset": 0.3, "root": "hinged", "omega": 23.0},
+                     {"mass": 9.0, "EI": 1e5, "GJ": 5e4, "I_theta": 0.081, "chord": 0.4}, elements=8)
+    below = modes(base.with_(x_theta=0.99 * xc), 100, 100)
+    assert np.all(below.omega_squared > 0)
+    above = modes(base.with_(x_theta=1.05 * xc), 100, 100)
+    neg = above.omega_squared < 0
+    assert neg.any()
+    assert all(k == "torsion" for k, n in zip(above.kinds, neg) if n)
+    so = modes(base.with_(x_theta=1.05 * xc, formulation="second-order"), 100, 100)
+    assert np.all(so.omega_squared > 0)

@@ -131,7 +131,7 @@ class GeneralizedStructure:
         the critical damping ``2 sqrt(alpha_i gamma_i)`` and ``gamma_i``.
         """
         def fmt(A, title):
-            A = np.where(np.abs(A) < 1e-12 * max(np.max(np.abs(A)), 1e-300), 0.0, A)  # round-off
+            A = np.where(np.abs(A) < 1e-10 * max(np.max(np.abs(A)), 1e-300), 0.0, A)  # round-off
             head = " " * 6 + "".join(f"{lab:>13}" for lab in self.labels)
             rows = [f"{lab:>6}" + "".join(f"{v:13.{digits}e}" for v in row)
                     for lab, row in zip(self.labels, A)]
@@ -152,7 +152,8 @@ class GeneralizedStructure:
             "\n".join(["CR-2379 Table 5: diagonal mass, critical damping 2 sqrt(alpha_i gamma_i) "
                        "and stiffness; omega_i of the basis mode (rad/s)", *t5]),
             "SI units; a bending coordinate q_i is 1 m of peak flap, a torsion coordinate "
-            "1 rad of peak twist (alpha: kg or kg m, gamma: N/m or N, ...)",
+            "1 rad of peak twist: alpha in kg (B-B), kg m (B-T), kg m^2 (T-T); gamma in N/m, "
+            "N, N m; damping in N s/m, N s, N m s",
         ])
 
     def plot(self, n_points: int = 101):
@@ -194,7 +195,7 @@ def _generalized(rotor: Rotor, blade: BladeProperties, model: ModelSettings):
         kinds = ("bending",) * Pb.shape[1] + ("torsion",) * Pt.shape[1]
     else:
         lam_all, Vall = solve_modes(K, M)
-        k_all, _ = classify(fem, M, Vall)
+        k_all, _ = classify(fem, M, Vall, K)
         b = np.flatnonzero(k_all == "bending")[:nb]
         t = np.flatnonzero(k_all == "torsion")[:nt]
         sel = np.concatenate([b, t])

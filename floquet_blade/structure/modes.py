@@ -11,7 +11,8 @@ uniform blades this is the tip value 1.
 
 With the Houbolt-Brooks equations beyond the critical eccentricity the mass matrix is not
 positive definite and a torsion root has ``omega^2 < 0``; :attr:`ModesResult.omega_squared`
-keeps the sign and ``frequencies`` is then the signed root ``sign(omega^2) sqrt|omega^2|``.
+keeps the sign and ``frequencies`` is then the signed root ``sign(omega^2) sqrt|omega^2|``;
+such a root (negative kinetic energy) is classified by its strain energy (:func:`classify`).
 Modes are ordered by ``1/omega^2`` descending, which is ascending frequency while
 ``omega^2 > 0`` and continues through ``omega^2 = +-inf`` to the negative roots (the way a
 Houbolt-Brooks torsion root moves as ``x_theta`` grows, CR-2379 Table 3).
@@ -74,12 +75,28 @@ def solve_modes(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lam[order], np.real(V[:, order])
 
 
-def classify(fem: FEModel, M: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Kinds (``"bending"``/``"torsion"``) and bending energy fraction of modal vectors ``V``."""
+def classify(fem: FEModel, M: np.ndarray, V: np.ndarray, K: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Kinds (``"bending"``/``"torsion"``) and bending energy fraction of modal vectors ``V``.
+
+    The fraction is the flap share of the kinetic energy, ``phi_w^T M_ww phi_w`` against
+    ``phi_th^T M_thth phi_th``. A mode whose kinetic energy ``phi^T M phi`` is negative (a
+    Houbolt-Brooks root beyond the critical eccentricity, ``omega^2 < 0``) has no meaningful
+    kinetic split (``w ~ -x_theta theta`` makes the flap part look large); given ``K``, such
+    a mode is classified by the flap share of its strain energy instead.
+    """
     w, t = fem.w_free, fem.th_free
-    eb = np.einsum("ik,ij,jk->k", V[w], M[np.ix_(w, w)], V[w])
-    et = np.einsum("ik,ij,jk->k", V[t], M[np.ix_(t, t)], V[t])
-    frac = eb / np.where(eb + et > 0, eb + et, 1.0)
+
+    def share(A):
+        eb = np.einsum("ik,ij,jk->k", V[w], A[np.ix_(w, w)], V[w])
+        et = np.einsum("ik,ij,jk->k", V[t], A[np.ix_(t, t)], V[t])
+        return eb / np.where(eb + et != 0, eb + et, 1.0)
+
+    frac = share(M)
+    if K is not None:
+        negative = np.einsum("ik,ij,jk->k", V, M, V) < 0
+        if np.any(negative):
+            frac = np.where(negative, share(K), frac)
     kinds = np.where(frac >= 0.5, "bending", "torsion")
     return kinds, frac
 
@@ -246,7 +263,7 @@ def modes(case: Case, n_bending: int | None = None, n_torsion: int | None = None
     om = case.rotor.omega if omega is None else float(omega)
     M, _, K = fem.matrices(case.model.formulation, omega=om)
     lam, V = solve_modes(K, M)
-    kinds, frac = classify(fem, M, V)
+    kinds, frac = classify(fem, M, V, K)
     sel = _pick(kinds, nb, nt)
     V = normalise(fem, V[:, sel], kinds[sel])
     return ModesResult(case=case, omega=om, omega_squared=lam[sel], kinds=tuple(str(k) for k in kinds[sel]),
