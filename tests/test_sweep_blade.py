@@ -274,3 +274,16 @@ def test_map_command_draws_the_eccentricity_check(case, tmp_path, monkeypatch, c
     assert first is not None and xc <= first <= xc + 0.2 / 8
     assert chk.first_unstable("second-order") is None
     capsys.readouterr()
+
+
+def test_map_command_takes_grid_specs_that_start_with_a_minus(tmp_path, capsys):
+    out = tmp_path / "neg"
+    argv = ["map", "uniform", "--x_theta", "-0.02:0.02:3", "--mu", "0.3", "--steps", "128",
+            "--out", str(out), "--no-progress"]
+    assert cli.main(argv) == 0
+    m = MapResult.load(out / "uniform-map.nc")
+    assert m.axes["x_theta"].tolist() == [-0.02, 0.0, 0.02]
+    # a negative advance ratio is read as a value and then refused by the case, by name
+    rc = cli.main(["map", "uniform", "--mu", "-1,0", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "flight.mu = -1.0" in err and "Traceback" not in err

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -97,6 +98,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--quantity", default="spectral_radius",
                    choices=("spectral_radius", "max_real_exponent"), help="colour of the PNG")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    # grid specs may start with a minus sign (--x_theta -0.02:0.02:5): read them as values,
+    # not as options (argparse by default only takes plain numbers such as -0.02 for values)
+    p._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?([:,].*)?$")
     p.set_defaults(func=run, axes=None)
     return p
 
