@@ -34,3 +34,33 @@ def test_critical_eccentricities(ch34):
     assert critical_eccentricity(ch34, 1, 1) == pytest.approx(0.089, rel=0.15)
     assert critical_eccentricity(ch34, 2, 2) == pytest.approx(0.057, rel=0.10)
     assert 0.050 <= critical_eccentricity(ch34, None, None) <= 0.061
+
+
+def test_table3_signs_and_escape_bracket(ch34):
+    """CR-2379 Table 3 (2 modes, Houbolt-Brooks): the torsion omega^2 is positive up to
+    0.083 m and negative from 0.104 m, so the report's x_crit lies in (0.083, 0.104) m;
+    the calibrated case must escape in the same bracket, and the second-order root never."""
+    from floquet_blade.structure import coupled_frequencies_vs_x_theta
+
+    x = np.array([0.0, 0.020, 0.041, 0.050, 0.060, 0.069, 0.077, 0.083, 0.104, 0.124, 0.145, 0.187])
+    report_T = np.array([30137, 31959, 38499, 47284, 59349, 83710, 146223, 289632,
+                         -71923, -31572, -18779, -9520])
+    hb = coupled_frequencies_vs_x_theta(ch34, x, "houbolt-brooks").omega_squared[:, 1]
+    so = coupled_frequencies_vs_x_theta(ch34, x, "second-order").omega_squared[:, 1]
+    np.testing.assert_array_equal(np.sign(hb), np.sign(report_T))
+    assert 0.083 < critical_eccentricity(ch34) < 0.104
+    assert np.all(so > 0)
+    # uncoupled value (x_theta = 0) is Table 2's first torsion frequency squared
+    assert hb[0] == pytest.approx(report_T[0], rel=0.06)
+
+
+def test_case_file_is_what_the_calibration_script_writes(ch34):
+    """cases/ch34.toml is reproducible: the script's writer gives the file byte for byte."""
+    import runpy
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    script = runpy.run_path(str(root / "scripts" / "calibrate_ch34.py"), run_name="calibrate")
+    assert script["toml_text"](ch34) == (root / "cases" / "ch34.toml").read_text()
+    report = script["report"](ch34)
+    assert "| FE model (Eq. 21) | 0.050 to 0.061 |" in report and "inside" in report
