@@ -588,7 +588,7 @@ def _check_steps(steps) -> int | None:
 
 def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float) -> int:
     """A first step count from the spectral radius and harmonic content of sampled A."""
-    sub = sample[..., :: max(1, sample.shape[-3] // 8), :, :]
+    sub = sample[..., :: max(1, sample.shape[-3] // 4), :, :]  # 4 azimuths suffice for a guess
     rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
     # harmonic content: highest significant harmonic of the sampled entries
     m = sample.shape[-3]
