@@ -40,6 +40,8 @@ __all__ = [
     "ModelSettings",
     "Case",
     "PROPERTY_NAMES",
+    "OPTIONAL_PROPERTY_NAMES",
+    "EA_SOURCES",
 ]
 
 Scalar = float
@@ -47,6 +49,13 @@ Profile = float | tuple[float, ...]
 
 #: Spanwise blade properties that may be a scalar (uniform) or a table over ``r``.
 PROPERTY_NAMES = ("mass", "EI", "GJ", "I_theta", "x_theta", "chord")
+
+#: Spanwise properties that may also be absent (``None``): the elastic axis ``x_ea``, which
+#: a case may give in ``[aero]`` instead (as ``kappa`` or ``x_ea``).
+OPTIONAL_PROPERTY_NAMES = ("x_ea",)
+
+#: Where the elastic-axis position comes from: a case gives exactly one of these keys.
+EA_SOURCES = ("aero.kappa", "aero.x_ea", "blade.x_ea")
 
 
 def _finite(key: str, value: Any, *, positive=False, nonnegative=False) -> float:
@@ -157,6 +166,11 @@ class BladeProperties:
         ``[rotor.hinge_offset, rotor.radius]``; required when any property is a table.
     root_cutout : float
         Radius (m) inboard of which there is no aerodynamic lift; default 0.
+    x_ea : float, tuple or None
+        Elastic-axis position, fraction of chord from the leading edge, each value in
+        ``[0, 1]``, as a scalar or a table over ``r`` (linear between stations). Default
+        ``None``: the case gives the elastic axis in ``[aero]`` (``kappa`` or ``x_ea``);
+        a case gives exactly one of ``aero.kappa``, ``aero.x_ea`` and ``blade.x_ea``.
     """
 
     mass: Profile
@@ -167,6 +181,7 @@ class BladeProperties:
     x_theta: Profile = 0.0
     r: tuple[float, ...] | None = None
     root_cutout: float = 0.0
+    x_ea: Profile | None = None
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -183,6 +198,14 @@ class BladeProperties:
             positive = name != "x_theta"
             set_(name, _profile(f"blade.{name}", getattr(self, name), n, positive=positive))
         set_("root_cutout", _finite("blade.root_cutout", self.root_cutout, nonnegative=True))
+        if self.x_ea is not None:
+            x = _profile("blade.x_ea", self.x_ea, n)
+            for i, v in enumerate(np.atleast_1d(x)):
+                if not 0.0 <= v <= 1.0:
+                    key = "blade.x_ea" if np.ndim(x) == 0 else f"blade.x_ea[{i}]"
+                    raise CaseError(key, float(v), "the elastic axis must lie on the chord: a "
+                                            "fraction of chord from the leading edge in [0, 1]")
+            set_("x_ea", x)
 
     @property
     def uniform(self) -> bool:
@@ -199,9 +222,13 @@ class BladeProperties:
         >>> float(p.at("mass", 1.0))
         9.0
         """
-        if name not in PROPERTY_NAMES:
-            raise CaseError("property", name, f"one of {PROPERTY_NAMES}")
+        names = PROPERTY_NAMES + OPTIONAL_PROPERTY_NAMES
+        if name not in names:
+            raise CaseError("property", name, f"one of {names}")
         v = getattr(self, name)
+        if v is None:
+            raise CaseError(f"blade.{name}", None,
+                            f"not given for this blade (Case.{name}_at gives the case's value)")
         r = np.asarray(r, dtype=float)
         if np.ndim(v) == 0:
             return np.full_like(r, v)
@@ -212,7 +239,8 @@ class BladeProperties:
 class Aero:
     """Quasi-steady aerodynamic data (MODEL.md section 4).
 
-    Give exactly one of ``kappa`` and ``x_ea``.
+    Give at most one of ``kappa`` and ``x_ea``; a case gives exactly one of
+    ``aero.kappa``, ``aero.x_ea`` and the spanwise ``blade.x_ea``.
 
     Parameters
     ----------
@@ -252,7 +280,7 @@ class Aero:
         set_("lift_slope", _finite("aero.lift_slope", self.lift_slope, positive=True))
         set_("x_ac", _finite("aero.x_ac", self.x_ac))
         set_("x_cp_rev", _finite("aero.x_cp_rev", self.x_cp_rev))
-        if (self.kappa is None) == (self.x_ea is None):
+        if self.kappa is not None and self.x_ea is not None:
             raise CaseError("aero.kappa", self.kappa,
                             f"give exactly one of aero.kappa and aero.x_ea (x_ea = {self.x_ea!r})")
         if self.kappa is not None:
@@ -263,7 +291,7 @@ class Aero:
                                 f"puts the elastic axis at x_ea = {self.x_cp_rev} - kappa = {x:g} "
                                 f"chords, outside the chord [0, 1]; allowed kappa in "
                                 f"[{self.x_cp_rev - 1:g}, {self.x_cp_rev:g}]")
-        else:
+        elif self.x_ea is not None:
             set_("x_ea", _finite("aero.x_ea", self.x_ea))
             if not 0.0 <= self.x_ea <= 1.0:
                 raise CaseError("aero.x_ea", self.x_ea, "must lie on the chord, in [0, 1]")
@@ -275,14 +303,19 @@ class Aero:
             raise CaseError("aero.tip_loss", self.tip_loss, "must be in (0, 1]")
 
     @property
-    def ea(self) -> float:
-        """Elastic-axis position ``x_ea`` (fraction of chord from the LE), from either key."""
-        return self.x_ea if self.x_ea is not None else self.x_cp_rev - self.kappa
+    def ea(self) -> float | None:
+        """Elastic-axis position ``x_ea`` (fraction of chord from the LE), from either key;
+        ``None`` when neither is given (the blade then gives a spanwise ``blade.x_ea``)."""
+        if self.x_ea is not None:
+            return self.x_ea
+        return None if self.kappa is None else self.x_cp_rev - self.kappa
 
     @property
-    def kappa_value(self) -> float:
-        """``kappa = x_cp_rev - x_ea`` (chords), from either key."""
-        return self.kappa if self.kappa is not None else self.x_cp_rev - self.x_ea
+    def kappa_value(self) -> float | None:
+        """``kappa = x_cp_rev - x_ea`` (chords), from either key; ``None`` when neither."""
+        if self.kappa is not None:
+            return self.kappa
+        return None if self.x_ea is None else self.x_cp_rev - self.x_ea
 
 
 @dataclass(frozen=True)
@@ -391,17 +424,69 @@ class Case:
         if b.root_cutout >= ro.radius:
             raise CaseError("blade.root_cutout", b.root_cutout,
                             f"must be < rotor.radius = {ro.radius}")
+        given = [k for k, v in zip(EA_SOURCES, (self.aero.kappa, self.aero.x_ea, b.x_ea))
+                 if v is not None]
+        if len(given) != 1:
+            what = ("none is given" if not given
+                    else "this case gives " + " and ".join(given))
+            raise CaseError(given[0] if given else "aero.kappa",
+                            getattr(self.aero, given[0].split(".")[1]) if given else None,
+                            f"give exactly one of aero.kappa (chords, x_ea = x_cp_rev - kappa), "
+                            f"aero.x_ea (chord fraction from the leading edge) and blade.x_ea "
+                            f"(spanwise, over blade.r); {what}")
 
     # -- derived quantities ------------------------------------------------------------
     @property
+    def spanwise_ea(self) -> bool:
+        """True when the elastic axis is given by the blade (``blade.x_ea``)."""
+        return self.blade.x_ea is not None
+
+    @property
     def x_ea(self) -> float:
-        """Elastic axis (fraction of chord from the LE)."""
-        return self.aero.ea
+        """Elastic axis (fraction of chord from the LE).
+
+        With a spanwise ``blade.x_ea`` this is its value at ``0.75 R``, one number for
+        tables and titles; the aerodynamics uses :meth:`x_ea_at` along the span.
+        """
+        if self.blade.x_ea is None:
+            return self.aero.ea
+        return float(self.blade.at("x_ea", 0.75 * self.rotor.radius))
 
     @property
     def kappa(self) -> float:
-        """``kappa = x_cp_rev - x_ea`` in chords."""
-        return self.aero.kappa_value
+        """``kappa = x_cp_rev - x_ea`` in chords (at ``0.75 R`` for a spanwise ``blade.x_ea``)."""
+        if self.blade.x_ea is None:
+            return self.aero.kappa_value
+        return self.aero.x_cp_rev - self.x_ea
+
+    def x_ea_at(self, r) -> np.ndarray:
+        """Elastic axis (chord fraction from the LE) at radii ``r`` (m), from whichever of
+        ``aero.kappa``, ``aero.x_ea`` and ``blade.x_ea`` the case gives.
+
+        Examples
+        --------
+        >>> case = Case(name="c", rotor=Rotor(radius=8.0, hinge_offset=0.0, omega=23.0),
+        ...             blade=BladeProperties(mass=9.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.4,
+        ...                                   r=(0.0, 8.0), x_ea=(0.2, 0.3)),
+        ...             aero=Aero(rho=1.225, lift_slope=5.73))
+        >>> case.x_ea_at([0.0, 4.0]).tolist(), round(case.x_ea, 12)   # x_ea(0.75 R) = 0.275
+        ([0.2, 0.25], 0.275)
+        """
+        r = np.asarray(r, dtype=float)
+        if self.blade.x_ea is None:
+            return np.full_like(r, self.aero.ea)
+        return self.blade.at("x_ea", r)
+
+    def ea_text(self) -> str:
+        """The elastic axis in words, for tables and titles.
+
+        ``"kappa = 0.5 (x_ea = 0.25)"``, or for a spanwise ``blade.x_ea``
+        ``"x_ea(0.75R) = 0.275, kappa(0.75R) = 0.475 (spanwise blade.x_ea)"``.
+        """
+        if self.blade.x_ea is None:
+            return f"kappa = {self.kappa:g} (x_ea = {self.x_ea:g})"
+        return (f"x_ea(0.75R) = {self.x_ea:.4g}, kappa(0.75R) = {self.kappa:.4g} "
+                f"(spanwise blade.x_ea)")
 
     @property
     def mu(self) -> float:
@@ -420,6 +505,8 @@ class Case:
             return table, name
         if key in ("name", "calibrated", "notes", "source"):
             return None, key
+        if key in ("x_ea", "kappa"):        # flat x_ea is the scalar in [aero]; the
+            return "aero", key              # spanwise one is the dotted "blade.x_ea"
         hits = [t for t, cls in _TABLES.items() if key in {f.name for f in dataclasses.fields(cls)}]
         if not hits:
             raise CaseError(key, None, "not a case parameter; use a key of [rotor], [blade], "
@@ -429,13 +516,28 @@ class Case:
     def with_(self, **changes: Any) -> "Case":
         """A copy with parameters changed; flat (``mu``) or dotted (``"aero.kappa"``) names.
 
-        Setting ``kappa`` clears ``x_ea`` and vice versa, so that the pair stays consistent.
+        Setting ``kappa`` clears ``x_ea`` and vice versa, so that the pair stays consistent;
+        setting a spanwise ``"blade.x_ea"`` clears both. Flat ``x_ea`` is ``aero.x_ea``.
+        A case whose elastic axis is ``blade.x_ea`` refuses ``kappa`` and ``x_ea``: change
+        ``"blade.x_ea"`` (a table or a scalar) instead, or set it to ``None`` alongside.
         """
         per_table: dict[str | None, dict[str, Any]] = {}
         for key, value in changes.items():
             table, name = self.owner(key)
             per_table.setdefault(table, {})[name] = value
         top = per_table.pop(None, {})
+        aero_ch = per_table.get("aero", {})
+        blade_ch = per_table.get("blade", {})
+        ea_keys = [k for k in ("kappa", "x_ea") if aero_ch.get(k) is not None]
+        if ea_keys and self.blade.x_ea is not None and "x_ea" not in blade_ch:
+            k = ea_keys[0]
+            raise CaseError(f"aero.{k}", aero_ch[k],
+                            f"this case has a spanwise elastic axis blade.x_ea = "
+                            f"{[float(v) for v in np.atleast_1d(self.blade.x_ea)]}; change 'blade.x_ea' "
+                            f"instead (a table over blade.r or a scalar), or give "
+                            f"blade.x_ea = None together with {k}")
+        if blade_ch.get("x_ea") is not None and not ea_keys:
+            per_table.setdefault("aero", {}).update(kappa=None, x_ea=None)
         new = {}
         for table, ch in per_table.items():
             if table == "aero":

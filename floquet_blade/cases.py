@@ -79,6 +79,7 @@ UNITS: dict[str, str] = {
     "blade.x_theta": "m",
     "blade.r": "m",
     "blade.root_cutout": "m",
+    "blade.x_ea": "chords from the leading edge",
     "aero.rho": "kg/m^3",
     "aero.lift_slope": "1/rad",
     "aero.kappa": "chords",
@@ -290,11 +291,6 @@ class _Reader:
                           + (f" ({UNITS[table + '.' + name]})"
                              if UNITS.get(f"{table}.{name}", "-") != "-" else ""),
                           line_key=(table, None))
-        if table == "aero" and "kappa" not in kwargs and "x_ea" not in kwargs:
-            self.fail("aero.kappa", None,
-                      "missing: [aero] must give one of kappa (chords, x_ea = x_cp_rev - kappa)"
-                      " and x_ea (fraction of chord from the leading edge)",
-                      line_key=("aero", None))
         try:
             return cls(**kwargs)
         except CaseError as e:
@@ -356,6 +352,8 @@ class _Reader:
                 top[key] = self.value_top(key, kind, data[key])
         parts = {}
         for table in TABLES:
+            if table == "aero" and table in data:
+                self.elastic_axis_given(data)
             if table in data:
                 parts[table] = self.table(table, data[table])
             elif any(s.required for s in _SCHEMA[table].values()):
@@ -369,6 +367,18 @@ class _Reader:
             self.reraise(e)
         self.plausible(case)
         return case
+
+    def elastic_axis_given(self, data: dict) -> None:
+        """[aero] gives kappa or x_ea, or [blade] gives a spanwise x_ea."""
+        blade_ea = isinstance(data.get("blade"), dict) and "x_ea" in data["blade"]
+        aero = data["aero"]
+        if isinstance(aero, dict) and "kappa" not in aero and "x_ea" not in aero \
+                and not blade_ea:
+            self.fail("aero.kappa", None,
+                      "missing: [aero] must give one of kappa (chords, x_ea = x_cp_rev - kappa)"
+                      " and x_ea (fraction of chord from the leading edge), unless [blade] "
+                      "gives a spanwise x_ea over blade.r",
+                      line_key=("aero", None))
 
     def plausible(self, case: Case) -> None:
         """Catch values in a wrong unit that no blade could have (file values only)."""

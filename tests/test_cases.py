@@ -135,10 +135,12 @@ def test_all_optional_keys(tmp_path):
     assert case.blade.x_theta == -0.01
     assert case.aero.reversed_flow is False and case.aero.tip_loss == 0.97
     assert case.model == ModelSettings("second-order", 8, 3, 2, "coupled", 0.01, 5)
-    # every field of every table was given, so the file exercised the whole schema
+    # every field of every table was given, so the file exercised the whole schema (the
+    # elastic axis has one source: aero.x_ea here; blade.x_ea in tests/test_spanwise_ea.py)
     for table, cls in fbc.TABLES.items():
         names = {f.name for f in dataclasses.fields(cls)}
-        assert names - {"kappa", "r"} <= set(fbc.case_to_dict(case)[table]), table
+        skip = {"kappa", "r"} | ({"x_ea"} if table == "blade" else set())
+        assert names - skip <= set(fbc.case_to_dict(case)[table]), table
 
 
 # ---------------------------------------------------------------------------------------
