@@ -25,6 +25,12 @@ integrals are exact for polynomial shapes and chord. The integrands are polynomi
 degree <= 2 in ``x_ea``; :class:`AeroModel` keeps the three coefficient matrices, so a
 ``kappa`` sweep costs one quadrature.
 
+A spanwise elastic axis ``blade.x_ea`` (a table over ``blade.r``) enters inside the spanwise
+integral: the quadrature weight of the ``k``-th coefficient is multiplied by
+``x_ea(r)^k`` at each node, and the three coefficients are then summed with unit powers
+(:meth:`AeroModel.powers`). The property stations are breakpoints of the quadrature, so a
+piecewise-linear ``x_ea`` is integrated like the other spanwise properties.
+
 The seeds' names for the first bending (``X``) and first torsion (``Y``) coordinates
 (JA 15-18): ``Q11 = K_a[X,X]``, ``P11 = C_a[X,X]``, ``m11 = K_a[X,Y]``, ``q11 = K_a[Y,Y]``,
 ``p11 = C_a[Y,Y]``, ``R11 = K_a[Y,X]``, ``S11 = C_a[Y,X]``.
@@ -309,7 +315,30 @@ class AeroModel:
         extra = _stations(case, self.r0, self.r1)
         fixed = np.concatenate([fixed[(fixed > self.r0) & (fixed < self.r1)], extra])
         self.breaks = np.unique(fixed)
+        self.spanwise_ea = case.spanwise_ea
         self._cache: dict[Any, Any] = {}
+
+    def _ea_factors(self, r: np.ndarray):
+        """``(1, x_ea(r), x_ea(r)^2)`` at the nodes for a spanwise EA, else ``(1, 1, 1)``."""
+        if not self.spanwise_ea:
+            return 1.0, 1.0, 1.0
+        x = self.case.x_ea_at(r)
+        return 1.0, x, x * x
+
+    def powers(self, x_ea: float | None = None) -> np.ndarray:
+        """Weights ``[1, x_ea, x_ea^2]`` of the three coefficient matrices.
+
+        For a spanwise ``blade.x_ea`` the coefficients already carry ``x_ea(r)^k`` inside
+        the integral and the weights are ``[1, 1, 1]``; an ``x_ea`` override is then an error.
+        """
+        if self.spanwise_ea:
+            if x_ea is not None:
+                raise InputError("x_ea", x_ea,
+                                 "this case has a spanwise blade.x_ea: change it in the case "
+                                 "(case.with_(**{'blade.x_ea': ...})), not as a scalar override")
+            return np.ones(3)
+        x = self.case.x_ea if x_ea is None else float(x_ea)
+        return np.array([1.0, x, x * x])
 
     # -- quadrature ---------------------------------------------------------------------
     def nodes(self, mu: float, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -337,24 +366,38 @@ class AeroModel:
 
     # -- the matrices as polynomials in x_ea -----------------------------------------------
     def mass_poly(self) -> np.ndarray:
-        """``M_a`` as ``sum_k x_ea^k P[k]``: array ``(3, n, n)`` (constant in ``psi``)."""
+        """``M_a`` as ``sum_k x_ea^k P[k]``: array ``(3, n, n)`` (constant in ``psi``).
+
+        With a spanwise ``blade.x_ea`` the ``x_ea(r)^k`` are inside ``P[k]``.
+        """
         if "M" in self._cache:
             return self._cache["M"]
         a = self.case.aero
         r, w = _gauss_on(self.breaks, self.gauss_points)
         h, _, th = (np.asarray(x, dtype=float) for x in self.structure.shapes(r))
         b = 0.5 * self.case.blade.at("chord", r)
+        _, x1, x2 = (np.broadcast_to(f, r.shape) for f in self._ea_factors(r))
         nc = (1.0 if a.noncirculatory else 0.0) * math.pi * a.rho * b ** 2 * w
         hh = np.einsum("k,ik,jk->ij", nc, h, h)
-        ht = np.einsum("k,ik,jk->ij", nc * b, h, th)
-        tt = np.einsum("k,ik,jk->ij", nc * b ** 2, th, th)
-        sym = ht + ht.T
-        P = np.stack([hh - sym + 9 / 8 * tt, 2 * sym - 4 * tt, 4 * tt])
+
+        def sym(weights):
+            ht = np.einsum("k,ik,jk->ij", weights, h, th)
+            return ht + ht.T
+
+        def tt(weights):
+            return np.einsum("k,ik,jk->ij", weights, th, th)
+
+        P = np.stack([hh - sym(nc * b) + 9 / 8 * tt(nc * b ** 2),
+                      2 * sym(nc * b * x1) - 4 * tt(nc * b ** 2 * x1),
+                      4 * tt(nc * b ** 2 * x2)])
         self._cache["M"] = P
         return P
 
     def periodic_poly(self, mu: float, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``C_a(psi)`` and ``K_a(psi)`` as polynomials in ``x_ea``: arrays ``(3, m, n, n)``."""
+        """``C_a(psi)`` and ``K_a(psi)`` as polynomials in ``x_ea``: arrays ``(3, m, n, n)``.
+
+        With a spanwise ``blade.x_ea`` the ``x_ea(r)^k`` are inside the ``k``-th coefficient.
+        """
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         cs = self.case
         a, R, Om = cs.aero, cs.rotor.radius, cs.rotor.omega
@@ -372,6 +415,7 @@ class AeroModel:
         p = np.where(sig > 0, 0.75, 0.25)              # s_sigma = c (p - x_ea)
         q = 0.5 * a.rho * a.lift_slope * c * A * w    # quadrature weight included
         nc = (1.0 if a.noncirculatory else 0.0) * math.pi * a.rho * b ** 2 * w
+        _, x1, x2 = self._ea_factors(r)               # x_ea(r)^k of a spanwise EA, else 1
 
         m = psi.size
         n = self.n
@@ -392,23 +436,23 @@ class AeroModel:
         # damping:   -q (-h_j + s th_j)(h_i + e th_i) - nc U th_j h_i
         #            + nc |U| b (1/2 - sigma a_h) th_j th_i
         # (the same products grouped by the pair of shape functions they multiply)
-        h_th = bil([-q * U, -q * s0 - nc * U, -q * s1], hT, thT)
+        h_th = bil([-q * U, -q * s0 - nc * U, -q * s1 * x1], hT, thT)
         Kp[0] += h_th[0]
         Cp[0] += h_th[1]
         Cp[1] += h_th[2]
         Kp[0] += bil([q * V], hT, dhT)[0]
-        th_th = bil([-q * U * e0, -q * U * e1, -q * se0 + ncb * (0.5 + sig),
-                     -q * se1 - 2.0 * ncb * sig, -q * se2], thT, thT)
+        th_th = bil([-q * U * e0, -q * U * e1 * x1, -q * se0 + ncb * (0.5 + sig),
+                     (-q * se1 - 2.0 * ncb * sig) * x1, -q * se2 * x2], thT, thT)
         Kp[0] += th_th[0]
         Kp[1] += th_th[1]
         Cp[0] += th_th[2]
         Cp[1] += th_th[3]
         Cp[2] += th_th[4]
-        th_dh = bil([q * V * e0, q * V * e1], thT, dhT)
+        th_dh = bil([q * V * e0, q * V * e1 * x1], thT, dhT)
         Kp[0] += th_dh[0]
         Kp[1] += th_dh[1]
         Cp[0] += bil([q], hT, hT)[0]
-        th_h = bil([q * e0, q * e1], thT, hT)
+        th_h = bil([q * e0, q * e1 * x1], thT, hT)
         Cp[0] += th_h[0]
         Cp[1] += th_h[1]
         return Cp, Kp
@@ -423,13 +467,13 @@ class AeroModel:
         psi : float or array
             Azimuths (rad).
         x_ea : float, optional
-            Elastic axis (chord fraction from the LE); default the case's.
+            Elastic axis (chord fraction from the LE); default the case's. Not allowed
+            with a spanwise ``blade.x_ea`` (that enters along the span).
         """
         mu = self.case.mu if mu is None else float(mu)
-        x = self.case.x_ea if x_ea is None else float(x_ea)
+        pw = self.powers(x_ea)
         Cp, Kp = self.periodic_poly(mu, psi)
         P = self.mass_poly()
-        pw = np.array([1.0, x, x * x])
         return (np.tensordot(pw, P, 1), np.tensordot(pw, Cp, 1), np.tensordot(pw, Kp, 1))
 
 
@@ -532,7 +576,7 @@ class AeroCoefficients:
                 vis[-1].set_xticks(np.arange(0, 361, 90))
         axes.flat[0].legend(fontsize=8)
         fig.suptitle(f"{self.case.name}: generalized aerodynamic coefficients "
-                     f"(kappa = {self.case.kappa:g}, x_ea = {self.case.x_ea:g})")
+                     f"({self.case.ea_text()})")
         fig.tight_layout()
         return fig
 

@@ -64,16 +64,17 @@ class _Assembler:
         self.Ms = np.asarray(structure.M, dtype=float)
         self.Cs = np.asarray(structure.C, dtype=float)
         self.Ks = np.asarray(structure.K, dtype=float)
-        # group the points by their aerodynamic data apart from the elastic axis
+        # group the points by their aerodynamic data apart from a scalar elastic axis; a
+        # spanwise blade.x_ea enters the quadrature, so each table is its own group
         groups: dict[Any, list[int]] = {}
         for i, c in enumerate(cases):
-            key = dataclasses.replace(c.aero, kappa=None, x_ea=0.0)
+            key = (dataclasses.replace(c.aero, kappa=None, x_ea=None), c.blade.x_ea)
             groups.setdefault(key, []).append(i)
         self.groups = []
         for idx in groups.values():
             model = AeroModel(cases[idx[0]], structure, gauss_points=gauss_points)
-            xs = np.array([cases[i].x_ea for i in idx])
-            pw = np.stack([np.ones_like(xs), xs, xs * xs], axis=1)          # (Pg, 3)
+            pw = np.stack([model.powers(None if c.spanwise_ea else c.x_ea)
+                           for c in (cases[i] for i in idx)])               # (Pg, 3)
             M = self.Ms + np.einsum("pk,kij->pij", pw, model.mass_poly())
             try:
                 Minv = np.linalg.inv(M)
@@ -238,7 +239,8 @@ def build_batch(case: Case, points: Sequence[Mapping[str, Any]], *, steps: int |
         ``{"rho": 1.0}``...). All points must give the same structure (``[rotor]``,
         ``[blade]``, ``[model]``) and the same ``mu``; the structure and the spanwise shape
         sampling are done once, and points differing only in ``kappa``/``x_ea`` share one
-        aerodynamic quadrature.
+        aerodynamic quadrature. A spanwise ``"blade.x_ea"`` may differ between points (it
+        is aerodynamic data); each table gets its own quadrature.
     steps : int, optional
         Step count used by :meth:`BladeBatch.floquet`.
     structure : GeneralizedStructure-like, optional
@@ -275,9 +277,14 @@ def build_batch(case: Case, points: Sequence[Mapping[str, Any]], *, steps: int |
             raise InputError(f"points[{k}]", p, "a dict of case parameters, e.g. {'kappa': 0.5}")
         cases.append(case.with_(**dict(p)) if p else case)
     first = cases[0]
+
+    def part(c: Case, t: str):
+        # the elastic axis is aerodynamic data: blade.x_ea does not change the structure
+        return dataclasses.replace(c.blade, x_ea=None) if t == "blade" else getattr(c, t)
+
     for k, c in enumerate(cases[1:], start=1):
         for t in _STRUCTURAL_TABLES:
-            if getattr(c, t) != getattr(first, t):
+            if part(c, t) != part(first, t):
                 raise InputError(f"points[{k}]", dict(points[k]),
                                  f"every point must share the structure: [{t}] differs from "
                                  f"points[0]; group points by structure (see sweep.py)")
@@ -390,7 +397,11 @@ class BladeFloquetResult:
 
     @property
     def kappa(self) -> float:
+        """The case's ``kappa`` (at ``0.75 R`` for a spanwise ``blade.x_ea``)."""
         return self.case.kappa
+
+    def _ea_title(self) -> str:
+        return _ea_title(self.case)
 
     @property
     def multipliers(self) -> np.ndarray:
@@ -458,8 +469,8 @@ class BladeFloquetResult:
         """A text table: multipliers, exponents, damping, frequency, kind, frozen min/max."""
         fz = self.frozen_nearest()
         lines = [
-            f"{self.case.name}: Floquet analysis, mu = {self.mu:g}, kappa = {self.kappa:g} "
-            f"(x_ea = {self.case.x_ea:g}), Omega = {self.omega:g} rad/s",
+            f"{self.case.name}: Floquet analysis, mu = {self.mu:g}, {self.case.ea_text()}, "
+            f"Omega = {self.omega:g} rad/s",
             f"spectral radius {self.spectral_radius:.6g} -> "
             f"{'stable' if self.is_stable else 'UNSTABLE'}; status {self.status}"
             + (f" ({self.message})" if self.message else ""),
@@ -548,7 +559,7 @@ class BladeFloquetResult:
             ax2.axhline(s.real, color=c, ls="--", lw=0.8)
         ax2.plot([], [], "k--", lw=0.8, label="Floquet exponent")
         ax2.legend(fontsize=8)
-        fig.suptitle(f"{self.case.name}: mu = {self.mu:g}, kappa = {self.kappa:g}, "
+        fig.suptitle(f"{self.case.name}: mu = {self.mu:g}, {self._ea_title()}, "
                      f"x_theta = {np.max(self.case.blade.x_theta):g} m")
         fig.tight_layout()
         return fig
@@ -598,7 +609,7 @@ class FrozenAzimuth:
         """Roots with ``Im >= 0`` (per rev) every ``every`` degrees, and the extremes."""
         deg = np.degrees(self.psi)
         lines = [f"{self.case.name}: frozen-azimuth roots of A(psi) (per rev; x Omega = "
-                 f"{self.omega:g} for rad/s), mu = {self.case.mu:g}, kappa = {self.case.kappa:g}",
+                 f"{self.omega:g} for rad/s), mu = {self.case.mu:g}, {_ea_title(self.case)}",
                  "coordinates: " + ", ".join(self.labels), ""]
         marks = np.arange(0.0, 360.0 + 1e-9, every)
         for d in marks:
@@ -626,12 +637,19 @@ class FrozenAzimuth:
         _plot_frozen(ax1, ax2, self.psi, self.roots, self.kinds_share)
         ax2.legend(fontsize=8)
         fig.suptitle(f"{self.case.name}: frozen-azimuth roots, mu = {self.case.mu:g}, "
-                     f"kappa = {self.case.kappa:g}")
+                     f"{_ea_title(self.case)}")
         fig.tight_layout()
         return fig
 
 
 _COLORS = {"bending": "tab:blue", "torsion": "tab:red"}
+
+
+def _ea_title(case: Case) -> str:
+    """``kappa = 0.5``, or ``x_ea(0.75R) = 0.3 (spanwise)`` for a spanwise elastic axis."""
+    if case.spanwise_ea:
+        return f"x_ea(0.75R) = {case.x_ea:.4g} (spanwise)"
+    return f"kappa = {case.kappa:g}"
 
 
 def _plot_frozen(ax1, ax2, psi, roots, shares):
