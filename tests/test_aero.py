@@ -178,8 +178,11 @@ def test_hover_matrices_constant_in_azimuth():
 # ---------------------------------------------------------------------------------------
 # full matrices for the finite-element shapes, against adaptive quadrature of MODEL.md
 # ---------------------------------------------------------------------------------------
-def _strip_matrices_reference(case, structure, mu, psi, x_ea):
-    """(M_a, C_a, K_a) at one azimuth by quad_vec of the MODEL.md loads, term by term."""
+def _strip_matrices_reference(case, structure, mu, psi, x_ea, kinks=()):
+    """(M_a, C_a, K_a) at one azimuth by quad_vec of the MODEL.md loads, term by term.
+
+    ``x_ea`` is a number or a function of ``r`` (a spanwise elastic axis); ``kinks`` are
+    extra radii where the integrand is not smooth (split points of the quadrature)."""
     a = case.aero
     om, Rr = case.rotor.omega, case.rotor.radius
     f = 1.0 if a.noncirculatory else 0.0
@@ -190,12 +193,13 @@ def _strip_matrices_reference(case, structure, mu, psi, x_ea):
         h, dh, th = (x[:, 0] for x in structure.shapes(np.array([r])))
         c = float(case.blade.at("chord", r))
         b = c / 2
-        ah = 2 * x_ea - 1
+        xe = float(x_ea(r)) if callable(x_ea) else x_ea
+        ah = 2 * xe - 1
         U = om * (r + mu * Rr * math.sin(psi))
         sig = (1.0 if U >= 0 else -1.0) if a.reversed_flow else 1.0
         absU = abs(U) if a.reversed_flow else U
-        s = (0.75 - x_ea) * c if sig > 0 else (0.25 - x_ea) * c
-        e_ = (x_ea - a.x_ac) * c if sig > 0 else (x_ea - a.x_cp_rev) * c
+        s = (0.75 - xe) * c if sig > 0 else (0.25 - xe) * c
+        e_ = (xe - a.x_ac) * c if sig > 0 else (xe - a.x_cp_rev) * c
         V = mu * om * Rr * math.cos(psi)
         qc = 0.5 * a.rho * a.lift_slope * c * absU
         ncf = f * math.pi * a.rho * b ** 2
@@ -211,7 +215,7 @@ def _strip_matrices_reference(case, structure, mu, psi, x_ea):
         return -np.array(out)
 
     rstar = -mu * Rr * math.sin(psi)
-    pts = sorted({x for x in list(structure.fem.nodes) + [rstar] if r0 < x < r1})
+    pts = sorted({x for x in list(structure.fem.nodes) + [rstar, *kinks] if r0 < x < r1})
     edges = [r0] + pts + [r1]
     total = 0.0
     for lo, hi in zip(edges[:-1], edges[1:]):
@@ -246,6 +250,47 @@ def test_fe_shapes_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea, 
     for got, want in zip((M_a, C_a[0], K_a[0]), ref):
         scale = np.max(np.abs(want))
         np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10 * scale)
+
+
+@pytest.mark.parametrize("mu,psi_deg,x_ea_table,switches", [
+    (0.35, 250.0, (0.15, 0.40), {}),                        # linear over the span
+    (0.8, 300.0, (0.45, 0.20), {}),
+    (0.6, 230.0, (0.30, 0.18), {"reversed_flow": False, "tip_loss": 0.97}),
+    (0.6, 270.0, (0.20, 0.42, 0.30), {"noncirculatory": False}),   # kink at a station
+    (0.45, 200.0, (0.35, 0.25, 0.40), {}),
+])
+def test_spanwise_x_ea_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea_table,
+                                                   switches):
+    """A spanwise elastic axis x_ea(r) (linear, or piecewise linear with a kink at a
+    station): the matrices against quad_vec of MODEL.md section 4's loads with x_ea(r) put
+    into a_h, s_sigma and e_sigma at every radius. Same tolerance as the scalar test (the
+    4-point Gauss rule on each element is exact to degree 7; the integrands reach degree 8
+    with the taper, so agreement is to round-off of a nearly exact rule, not bitwise)."""
+    case, st = fe_structure
+    e = case.rotor.hinge_offset
+    stations = (e, R) if len(x_ea_table) == 2 else (e, 4.1, R)
+    chord = tuple(float(np.interp(s, (e, R), case.blade.chord)) for s in stations)
+    case = case.with_(**{"blade.r": stations, "blade.chord": chord, "blade.x_ea": x_ea_table},
+                      **switches)
+    assert case.aero.kappa is None and case.aero.x_ea is None and case.spanwise_ea
+
+    def x_of_r(r):
+        return np.interp(r, stations, x_ea_table)
+
+    psi = math.radians(psi_deg)
+    ref = _strip_matrices_reference(case, st, mu, psi, x_of_r, kinks=stations)
+    M_a, C_a, K_a = AeroModel(case, st).matrices(mu=mu, psi=np.array([psi]))
+    for got, want in zip((M_a, C_a[0], K_a[0]), ref):
+        scale = np.max(np.abs(want))
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10 * scale)
+
+
+def test_spanwise_x_ea_refuses_a_scalar_override(fe_structure):
+    case, st = fe_structure
+    case = case.with_(**{"blade.x_ea": (0.2, 0.3)})
+    with pytest.raises(fb.InputError) as err:
+        AeroModel(case, st).matrices(mu=0.3, psi=PSI, x_ea=0.25)
+    assert err.value.field == "x_ea" and "blade.x_ea" in str(err.value)
 
 
 def test_quadrature_converged_at_default_points(fe_structure):
