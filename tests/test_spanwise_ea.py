@@ -227,3 +227,16 @@ def test_analyze_and_command_line(tmp_path, spanwise_case, capsys):
     assert rc == 0, out
     assert "spanwise blade.x_ea" in out and "spectral radius" in out
     assert list(tmp_path.glob("*.png"))
+
+
+def test_map_over_blade_x_ea_equals_the_scalar_x_ea():
+    """A stability map over a (uniform) "blade.x_ea" gives the spectral radii of the same
+    blade with that value as aero.x_ea (identity: equal tables are the scalar)."""
+    case = fb.load_case("uniform").with_(elements=6, bending_modes=1, torsion_modes=1,
+                                         **{"blade.r": (0.3048, 8.534)})
+    m = fb.stability_map(case, mu=[0.3, 0.5], steps=128, frozen_samples=0,
+                         **{"blade.x_ea": [0.2, 0.3]})
+    for i, mu in enumerate((0.3, 0.5)):
+        for j, x in enumerate((0.2, 0.3)):
+            want = fb.analyze(case.with_(x_ea=x), mu=mu, steps=128, frozen_points=3)
+            assert m.spectral_radius[i, j] == pytest.approx(want.spectral_radius, rel=1e-11)
