@@ -150,6 +150,8 @@ def main(argv=None) -> int:
     if dask_times:
         base = dask_times[min(dask_times)]
         for w, tt in sorted(dask_times.items()):
+            if w == min(dask_times):
+                continue
             print(f"Dask speed-up {min(dask_times)} -> {w} workers: {base / tt:.2f}x "
                   f"(ideal {w / min(dask_times):.0f}x)")
     print(f"ratio batched / per-point scipy loop: {t_loop / t_map:.0f}x (goal >= 50x); "
