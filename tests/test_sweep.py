@@ -444,3 +444,22 @@ def test_zero_crossings():
     assert _zero_crossings(x, x - 0.33) == pytest.approx([0.33])
     assert _zero_crossings(x, np.where(x > 0.5, np.nan, x - 0.25)) == pytest.approx([0.25])
     assert _zero_crossings(x, x + 1.0) == []
+
+
+def test_map_plot_frozen_contour_follows_a_equals_2q():
+    # the frozen-azimuth boundary of the Mathieu map is the line a = 2 q (see the first
+    # test); the dashed contour, linearly interpolated on the grid, must run along it
+    # within one grid cell (da + 2 dq in a - 2 q); transposed axes would miss it by far
+    from matplotlib.contour import ContourSet
+
+    a, q = np.linspace(0.2, 3.0, 15), np.linspace(0.1, 1.4, 8)
+    m = fb.stability_map(mathieu, a=a, q=q, progress=False, frozen_samples=72, **STEPS)
+    ax = m.plot().axes[0]
+    sets = [c for c in ax.collections if isinstance(c, ContourSet)]
+    assert len(sets) == 2  # |lambda| = 1 and the frozen-azimuth boundary
+    frozen = [c for c in sets if c.get_linestyle()[0][1]]  # the dashed one
+    (fz,) = frozen
+    verts = np.concatenate([p.vertices for p in fz.get_paths() if len(p.vertices)])
+    assert verts.shape[0] > 3
+    assert np.all(np.abs(verts[:, 0] - 2 * verts[:, 1]) <= (a[1] - a[0]) + 2 * (q[1] - q[0]))
+    assert np.ptp(verts[:, 1]) > 0.5 * np.ptp(q)  # it crosses the map, not a corner
