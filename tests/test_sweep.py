@@ -35,6 +35,14 @@ from floquet_blade.sweep import MapResult, parse_grid
 C = 0.1  # damping of the test equation
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
 def mathieu(a, q, c=C):
     """Damped Mathieu equation as a PeriodicSystem (picklable: module level)."""
     def A(t):

@@ -28,6 +28,14 @@ from floquet_blade.sweep import MapResult
 STEPS = 256
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
 @pytest.fixture(scope="module")
 def case():
     # the bundled uniform blade on a coarser mesh, to keep the file fast
