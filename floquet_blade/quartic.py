@@ -261,7 +261,7 @@ class FrozenQuartic:
         for ax in axes:
             ax.grid(True, alpha=0.3)
         fig.suptitle(f"{self.case.name}: 2-mode frozen-azimuth roots (JA 21-22), "
-                     f"mu = {self.case.mu:g}, kappa = {self.case.kappa:g}")
+                     f"mu = {self.case.mu:g}, {self.case.ea_text()}")
         fig.tight_layout()
         return fig
 

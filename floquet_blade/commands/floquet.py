@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
 
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        path = out / f"{res.case.name}-floquet-mu{res.mu:g}-kappa{res.kappa:g}.png"
+        ea = "spanwise-ea" if res.case.spanwise_ea else f"kappa{res.kappa:g}"
+        path = out / f"{res.case.name}-floquet-mu{res.mu:g}-{ea}.png"
         fig = res.plot()
         fig.savefig(path, dpi=120)
         plt.close(fig)

@@ -82,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         for tag, make in figs:
-            path = out / f"{fz.case.name}-{tag}-mu{fz.case.mu:g}-kappa{fz.case.kappa:g}.png"
+            ea = "spanwise-ea" if fz.case.spanwise_ea else f"kappa{fz.case.kappa:g}"
+            path = out / f"{fz.case.name}-{tag}-mu{fz.case.mu:g}-{ea}.png"
             fig = make()
             fig.savefig(path, dpi=120)
             plt.close(fig)

@@ -17,6 +17,7 @@ the flap mass of the tip node and to the centrifugal tension ``T(r)`` of every s
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -186,6 +187,12 @@ class FEModel:
         return w, dw, th
 
 
+def structural_blade(blade: BladeProperties) -> BladeProperties:
+    """The blade without what only the aerodynamics uses (the elastic-axis chord position),
+    so that cached structures are shared by cases that differ only there."""
+    return blade if blade.x_ea is None else dataclasses.replace(blade, x_ea=None)
+
+
 @functools.lru_cache(maxsize=64)
 def _build(rotor: Rotor, blade: BladeProperties, elements: int, gauss_points: int) -> FEModel:
     e, R = rotor.hinge_offset, rotor.radius
@@ -244,4 +251,4 @@ def fe_model(case: Case, *, elements: int | None = None, gauss_points: int | Non
     for name, v in (("elements", ne), ("gauss_points", ng)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise InputError(name, v, "an integer >= 1")
-    return _build(case.rotor, case.blade, int(ne), int(ng))
+    return _build(case.rotor, structural_blade(case.blade), int(ne), int(ng))

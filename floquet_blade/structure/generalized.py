@@ -31,7 +31,7 @@ import numpy as np
 
 from ..blade import BladeProperties, Case, ModelSettings, Rotor
 from ..errors import InputError
-from .assembly import FEModel, _build
+from .assembly import FEModel, _build, structural_blade
 from .modes import classify, normalise, solve_modes
 
 __all__ = ["GeneralizedStructure", "generalized", "uncoupled_basis"]
@@ -239,5 +239,5 @@ def generalized(case: Case) -> GeneralizedStructure:
     """
     if not isinstance(case, Case):
         raise InputError("case", type(case).__name__, "a floquet_blade.Case")
-    gs = _generalized(case.rotor, case.blade, case.model)
+    gs = _generalized(case.rotor, structural_blade(case.blade), case.model)
     return dataclasses.replace(gs, case=case)
