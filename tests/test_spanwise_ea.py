@@ -240,3 +240,20 @@ def test_map_over_blade_x_ea_equals_the_scalar_x_ea():
         for j, x in enumerate((0.2, 0.3)):
             want = fb.analyze(case.with_(x_ea=x), mu=mu, steps=128, frozen_points=3)
             assert m.spectral_radius[i, j] == pytest.approx(want.spectral_radius, rel=1e-11)
+
+
+def test_map_command_default_grid_on_a_spanwise_case(tmp_path):
+    # the default grid sweeps mu and kappa; a spanwise blade.x_ea has no scalar kappa, so
+    # the command sweeps mu alone (and says nothing is wrong with the case)
+    path = write(tmp_path, SPANWISE)
+    rc = main(["map", str(path), "--mu", "0:0.4:3", "--out", str(tmp_path / "a"),
+               "--threads", "1"])
+    assert rc == 0
+    from floquet_blade.commands.map import DEFAULT_GRID
+
+    assert "kappa" in DEFAULT_GRID
+    rc = main(["map", str(path), "--out", str(tmp_path / "b"), "--threads", "1",
+               "--steps", "64"])
+    assert rc == 0
+    m = fb.MapResult.load(next((tmp_path / "b").glob("*.nc")))
+    assert m.dims == ("mu",)

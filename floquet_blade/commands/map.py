@@ -59,7 +59,8 @@ def register(subparsers) -> argparse.ArgumentParser:
         description="Floquet stability of CASE at every point of a grid. A grid SPEC is "
                     "start:stop:count (count values, ends included), a comma-separated "
                     "list, or one value. With no axis the default grid is "
-                    + ", ".join(f"--{k} {v}" for k, v in DEFAULT_GRID.items()) + ".",
+                    + ", ".join(f"--{k} {v}" for k, v in DEFAULT_GRID.items())
+                    + " (mu only for a case with a spanwise blade.x_ea).",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("case", nargs="?", metavar="CASE",
                    help="case file (.toml) or the name of a bundled case")
@@ -161,7 +162,10 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("CASE", None, "a case file or bundled case name (or --resume "
                              "to finish the last sweep in --out)")
         case = load_case(args.case)
-        given = args.axes or [(k, v, f"--{k}") for k, v in DEFAULT_GRID.items()]
+        # the default grid; a case with a spanwise blade.x_ea has no scalar kappa to sweep
+        default = [(k, v, f"--{k}") for k, v in DEFAULT_GRID.items()
+                   if not (k == "kappa" and case.spanwise_ea)]
+        given = args.axes or default
         axes = {}
         for name, spec, option in given:
             if not name:
