@@ -43,19 +43,24 @@ def expm_batch(X: np.ndarray) -> np.ndarray:
     s = s.astype(int)
     if s.any():
         X = X / (2.0 ** s)[:, None, None]
-    eye = np.eye(n, dtype=X.dtype)
     X2 = X @ X
     X3 = X2 @ X
     X4 = X2 @ X2
     c = _COEF
+    tmp = np.empty_like(X)
 
-    def block(j):
-        return c[4 * j] * eye + c[4 * j + 1] * X + c[4 * j + 2] * X2 + c[4 * j + 3] * X3
+    def add_block(Y, j):
+        """``Y += c0 I + c1 X + c2 X^2 + c3 X^3`` for block ``j``, in place."""
+        for k, P in ((1, X), (2, X2), (3, X3)):
+            np.multiply(P, c[4 * j + k], out=tmp)
+            Y += tmp
+        Y[..., np.arange(n), np.arange(n)] += c[4 * j]
+        return Y
 
-    Y = block(3) + c[16] * X4
-    Y = block(2) + X4 @ Y
-    Y = block(1) + X4 @ Y
-    Y = block(0) + X4 @ Y
+    Y = add_block(c[16] * X4, 3)
+    Y = add_block(X4 @ Y, 2)
+    Y = add_block(X4 @ Y, 1)
+    Y = add_block(X4 @ Y, 0)
     smax = int(s.max()) if s.size else 0
     for j in range(smax):
         idx = np.nonzero(s > j)[0]
