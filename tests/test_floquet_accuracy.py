@@ -189,3 +189,23 @@ def test_error_estimate_is_the_error_of_Q(method, n, seed):
     assert res.error_estimate is not None
     assert res.error_estimate / 3 <= err <= 3 * res.error_estimate
     assert err < 1.5e-9
+
+
+@pytest.mark.parametrize("D", [np.diag([0.01, 1.0, 2.0]),
+                               np.array([[0.01, 0.0, 0.0], [0.0, 1.0, 0.5], [0.0, -0.5, 1.0]])])
+def test_periodic_deflation_of_a_long_spread_product(D):
+    # Truth by construction: C_j = U_{j+1} D U_j^T with orthogonal U_j (U_64 = U_0), so
+    # C_63 ... C_0 = U_0 D^64 U_0^T and its eigenvalues are those of D^64 (0.01^64 = 1e-128
+    # beside 1 and 2^64, or a complex pair of modulus 1.25^32). eig of the multiplied-out
+    # product returns round-off for the small one; slycot's mb03vd/mb03wd periodic Schur
+    # was measured to return [1.8e19, 0, 0.76] on the diagonal case (docs/development.md).
+    # Tolerance 1e-9 relative to each eigenvalue's own size.
+    from floquet_blade.floquet import _deflated_eigvals
+
+    rng = np.random.default_rng(0)
+    p = 64
+    U = [np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(p)]
+    C = np.array([U[(j + 1) % p] @ D @ U[j].T for j in range(p)])
+    want = np.linalg.eigvals(D).astype(complex) ** p
+    got = match(_deflated_eigvals(C), want)
+    np.testing.assert_allclose(np.abs(got - want) / np.abs(want), 0.0, atol=1e-9)
