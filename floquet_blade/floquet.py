@@ -650,10 +650,17 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
 
     Returns ``F, grid, Q, change, estimate, nfev`` (change and estimate per batch member).
     """
-    if not refine or N1 < 2:
+    if not refine:
         F, grid, Q, k = compute(N1)
         none = np.full(Q.shape[:-2], np.nan)
         return F, grid, Q, none, none, k
+    if N1 < 2:  # no half step count to compare with: compare with the doubled one instead
+        F, grid, Q, k = compute(N1)
+        _Ff, gf, Qf, kf = compute(2 * N1)
+        change = _matrix_change(Qf, Q)
+        r = (gf.size - 1) / (grid.size - 1)
+        est = np.maximum(change * r ** order / max(r ** order - 1.0, 1e-12), EPS * N1)
+        return F, grid, Q, change, est, k + kf
     _F, gc, Qc, nfev = compute(N1 // 2)
     steps_c = gc.size - 1
     N = N1
