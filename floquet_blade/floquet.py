@@ -244,29 +244,30 @@ def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) 
     return np.concatenate([big, _deflated_eigvals(trailing, threshold, depth + 1)])
 
 
-def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-8):
+def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
     """Multipliers from both ends: the large ones from ``eig(Q)``, the small ones as the
     reciprocals of the large eigenvalues of ``Q^-1 = C[0]^-1 ... C[p-1]^-1``.
 
     The factor groups ``C`` (products of consecutive steps, each spanning a moderate spread)
-    are inverted one by one, so ``Q^-1`` is formed as accurately as ``Q``. Each side is good
-    relative to the multipliers within a factor ``1/sqrt(reach)`` of its own end; returns None
-    when the multipliers spread further than ``reach`` (then use periodic deflation).
+    are inverted one by one, so ``Q^-1`` is formed as accurately as ``Q``. ``eig(Q)`` is good
+    relative to the multipliers down to ``reach * rho``, the inverse side up to
+    ``lambda_min / reach``. Returns None when some multiplier lies in neither range (then
+    use periodic deflation).
     """
     n = lam.size
     try:
         Cinv = np.linalg.inv(C)
     except np.linalg.LinAlgError:
         return None
-    mu = scipy.linalg.eigvals(_ordered_product(Cinv[::-1]))
-    rho = np.max(np.abs(lam))
-    small_end = 1.0 / np.max(np.abs(mu))
-    if not (np.isfinite(small_end) and small_end > 0) or small_end < reach * rho:
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        small = 1.0 / scipy.linalg.eigvals(_ordered_product(Cinv[::-1]))
+    if not np.all(np.isfinite(small)):
         return None
-    tau = math.sqrt(rho * small_end)  # split in the geometric middle
-    big = lam[np.abs(lam) >= tau]
-    small = 1.0 / mu
+    rho = np.max(np.abs(lam))
+    big = lam[np.abs(lam) >= reach * rho]
     small = small[np.argsort(np.abs(small))][: n - big.size]
+    if small.size and np.abs(small[-1]) > np.abs(small[0]) / reach:
+        return None  # a multiplier in the gap between the two ends
     return np.concatenate([big, small])
 
 

@@ -56,7 +56,7 @@ OPTION_NAMES = ("executor", "out", "resume", "batch_size", "progress", "method",
 
 #: relative accuracy of the multipliers asked of ``floquet_batch`` when ``steps`` is not given
 #: (``fb.floquet`` defaults to 1e-9; a map's verdicts need far less)
-MAP_RTOL = 1e-5
+MAP_RTOL = 1e-4
 
 _STRUCTURAL_TABLES = ("rotor", "blade", "model")  # a change here rebuilds the structure
 _SHARED_TABLES = _STRUCTURAL_TABLES + ("flight",)  # one build_batch shares these (and mu)
@@ -692,7 +692,7 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         ``rtol``.
     rtol : float, optional
         Relative accuracy of the multipliers when ``steps`` is None; default
-        :data:`MAP_RTOL` = 1e-5 (``fb.floquet`` uses 1e-9); a point whose
+        :data:`MAP_RTOL` = 1e-4 (``fb.floquet`` uses 1e-9); a point whose
         estimated error exceeds ``max(1e-6, 10 rtol)`` is flagged (status).
     floquet_options : dict, optional
         Further options of ``floquet_batch`` (``refine``, ``max_steps``, ...).

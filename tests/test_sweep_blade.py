@@ -163,13 +163,13 @@ def test_map_command_names_an_unknown_parameter(tmp_path, capsys):
 
 @pytest.mark.filterwarnings("ignore::floquet_blade.errors.AccuracyWarning")
 def test_default_map_accuracy_against_default_analysis(case):
-    # maps default to rtol = MAP_RTOL = 1e-5 (step count refined per batch), analyze to
+    # maps default to rtol = MAP_RTOL = 1e-4 (step count refined per batch), analyze to
     # 1e-9: the spectral radii then agree to the map's tolerance (10 x rtol allows for
     # the estimate, which is of [Q] as a whole)
     kappa = [0.35, 0.5, 0.65]
     m = fb.stability_map(case, mu=[0.8], kappa=kappa, progress=False)
     from floquet_blade.sweep import MAP_RTOL
-    assert m.inputs["options"]["rtol"] == MAP_RTOL == 1e-5
+    assert m.inputs["options"]["rtol"] == MAP_RTOL == 1e-4
     for j, k in enumerate(kappa):
         r = analyze(case, mu=0.8, kappa=k)
         assert m.spectral_radius[0, j] == pytest.approx(r.spectral_radius, rel=10 * MAP_RTOL)
