@@ -687,6 +687,18 @@ def frozen_azimuth(case: Case, mu: float | None = None, kappa: float | None = No
     Returns
     -------
     FrozenAzimuth
+
+    Examples
+    --------
+    The CH-34 blade at ``mu = 0.3``: the largest real part of the frozen roots (per rev)
+    at four azimuths, least damped over the retreating side (``psi = 270 deg``):
+
+    >>> import numpy as np
+    >>> import floquet_blade as fb
+    >>> fz = frozen_azimuth(fb.load_case("ch34"), mu=0.3, kappa=0.5,
+    ...                     psi=np.radians([0, 90, 180, 270]))
+    >>> np.round(fz.roots.real.max(axis=1), 3)
+    array([-0.534, -0.759, -0.533, -0.322])
     """
     case = resolve_case(case, mu=mu, kappa=kappa)
     structure = _structure(case, structure)
