@@ -20,9 +20,13 @@ keep them (``steps x n x n`` floats), so that
 
 * the monodromy matrix [Q] is their ordered product;
 * multipliers spanning many orders of magnitude (a heavily damped mode beside a neutral
-  one) are computed from the factors by the periodic Schur decomposition of SLICOT
-  (``slycot.mb03vd`` / ``mb03wd``), which never forms the product; this happens by default
-  whenever the spread of the multipliers calls for it (``schur="auto"``);
+  one) are computed from the factors without trusting the multiplied-out product: the
+  large ones from ``eig(Q)``, the small ones from the product of the inverted factor
+  groups, and, when a gap remains, by periodic deflation (the dominant invariant subspace
+  carried through the factors with one QR step each). This happens by default whenever
+  the spread calls for it (``schur="auto"``). SLICOT's periodic Schur routines
+  (``slycot.mb03vd`` / ``mb03wd``, ``schur="slycot"``) were tried first and lose the small
+  multipliers of long products (``docs/development.md``);
 * Floquet modes (the periodic part of each solution and its harmonics) are available.
 
 Exponents ``s_k = ln(lambda_k) / T`` are known only up to ``i 2 pi j / T``. The result
@@ -836,9 +840,11 @@ def floquet(
         counts) until the estimated relative error of [Q] is below ``rtol`` (default 1e-9).
     edges : sequence of float, optional
         Extra step edges (kinks of ``A``), added to the system's own.
-    schur : {"auto", True, False}
-        Use the periodic Schur decomposition of the step factors for the multipliers:
-        ``"auto"`` when the smallest is below ``SPREAD = 1e-4`` times the largest.
+    schur : {"auto", True, False, "slycot"}
+        Compute the multipliers from the step factors (two-sided / periodic deflation, see
+        the module notes) rather than from ``eig`` of the product: ``"auto"`` when the
+        smallest is below ``SPREAD = 1e-4`` times the largest; ``"slycot"``: SLICOT's
+        periodic Schur instead (for comparison).
     t0 : float
         Starting phase; the multipliers do not depend on it.
     keep_factors : bool
