@@ -264,7 +264,10 @@ def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
     except np.linalg.LinAlgError:
         return None
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        small = 1.0 / scipy.linalg.eigvals(_ordered_product(Cinv[::-1]))
+        Qinv = _ordered_product(Cinv[::-1])
+        if not np.all(np.isfinite(Qinv)):
+            return None
+        small = 1.0 / scipy.linalg.eigvals(Qinv)
     if not np.all(np.isfinite(small)):
         return None
     rho = np.max(np.abs(lam))
@@ -483,6 +486,7 @@ def _sample_indices(grid: np.ndarray, samples: int) -> np.ndarray:
     return np.floor(np.arange(m) * N / m + 1e-9).astype(int)
 
 
+@np.errstate(over="ignore", invalid="ignore")
 def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
     """``Phi(t_j) V`` at the step boundaries ``take`` (from :func:`_sample_indices`).
 
@@ -516,6 +520,7 @@ def _modes_from(F, grid, V, s, period, samples=None) -> FloquetModes:
     return _harmonics(X, t, period, s)
 
 
+@np.errstate(over="ignore", invalid="ignore", under="ignore")
 def _harmonics(X, t, period, s):
     """Fourier content of ``exp(-s t) x(t)`` sampled at (possibly non-uniform) ``t``.
 
@@ -740,7 +745,12 @@ def _spectrum(F, Q, schur, chunks, trace_int=math.nan):
         lam, V, used = W, V[:, _match(W, lam)], True
     elif schur is True or (schur == "auto" and spread < SPREAD and Q.shape[0] > 1):
         groups = _deflation_chunks(Q.shape[0], lam, trace_int, chunks, F.shape[-3])
-        W = _deflated_eigvals(_chunk_products(F, groups))
+        try:
+            W = _deflated_eigvals(_chunk_products(F, groups))
+        except (ValueError, np.linalg.LinAlgError):  # overflow inside: keep eig's values
+            W = lam  # the Liouville check then reports the inaccuracy
+        if not np.all(np.isfinite(W)):
+            W = lam
         lam, V, used = W, V[:, _match(W, lam)], True
     order = _sort_order(lam)
     return lam[order], V[:, order], used

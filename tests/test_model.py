@@ -306,3 +306,18 @@ def test_plot_draws_every_mode_including_half_rev_locked_ones():
     # one line per mode: the two 1/2-per-rev modes each, the complex pair once
     assert sum(abs(abs(z.imag) - 0.5) < 1e-9 for z in res.exponents) == 2
     assert real_lines.size == 3
+
+
+def test_houbolt_brooks_past_its_critical_eccentricity_reports_instead_of_raising():
+    # CH-34, 1 + 1 modes: the Houbolt-Brooks generalized mass is indefinite beyond
+    # x_crit = 0.0877 m (CR-2379 Eq. 18), so A(psi) has huge entries and [Q] overflows a
+    # little further out. Every point must still give a result whose status says how far
+    # it can be trusted (never a numpy error from inside the eigenvalue step).
+    import warnings
+
+    case = fb.load_case("ch34").with_(formulation="houbolt-brooks", mu=0.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fb.AccuracyWarning)
+        for x in (0.09, 0.095):
+            res = fb.analyze(case.with_(x_theta=x))
+            assert res.floquet.status == 1 and res.floquet.message
