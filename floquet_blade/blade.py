@@ -278,6 +278,11 @@ class Aero:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         set_("rho", _finite("aero.rho", self.rho, positive=True))
         set_("lift_slope", _finite("aero.lift_slope", self.lift_slope, positive=True))
+        if self.lift_slope < 1.0:
+            raise CaseError("aero.lift_slope", self.lift_slope,
+                            "is per radian (2 pi = 6.28 for a thin airfoil, about 5.7 for "
+                            "NACA 0012); a value below 1 looks like a slope per degree "
+                            f"(times 180/pi: {self.lift_slope * 180 / math.pi:.3g})")
         set_("x_ac", _finite("aero.x_ac", self.x_ac))
         set_("x_cp_rev", _finite("aero.x_cp_rev", self.x_cp_rev))
         if self.kappa is not None and self.x_ea is not None:
@@ -406,7 +411,7 @@ class Case:
     model: ModelSettings = field(default_factory=ModelSettings)
     calibrated: bool = False
     notes: str = ""
-    source: str | None = None
+    source: str | None = field(default=None, compare=False)
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -418,9 +423,10 @@ class Case:
         if b.r is not None:
             tol = 1e-9 * ro.radius
             if b.r[0] > ro.hinge_offset + tol or b.r[-1] < ro.radius - tol:
-                raise CaseError("blade.r", [b.r[0], b.r[-1]],
+                raise CaseError("blade.r", list(b.r),
                                 f"stations must cover the blade from rotor.hinge_offset = "
-                                f"{ro.hinge_offset} to rotor.radius = {ro.radius}")
+                                f"{ro.hinge_offset} to rotor.radius = {ro.radius} (first "
+                                f"station {b.r[0]}, last {b.r[-1]})")
         if b.root_cutout >= ro.radius:
             raise CaseError("blade.root_cutout", b.root_cutout,
                             f"must be < rotor.radius = {ro.radius}")

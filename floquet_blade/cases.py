@@ -353,6 +353,11 @@ class _Reader:
         parts = {}
         for table in TABLES:
             if table == "aero" and table in data:
+                raw = data[table]
+                if isinstance(raw, dict):  # a misspelt key is the likelier cause: say that first
+                    for name, value in raw.items():
+                        if name not in _SCHEMA[table]:
+                            self.unknown_key(table, name, value)
                 self.elastic_axis_given(data)
             if table in data:
                 parts[table] = self.table(table, data[table])

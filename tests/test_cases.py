@@ -611,3 +611,26 @@ def test_plausibility_limits_are_not_too_tight(tmp_path):
     bad = replace_line(text, "x_theta = [0.45, -0.3]", "x_theta = [0.45, -0.31]")
     err = expect_error(write(tmp_path, bad, "bad.toml"), "blade.x_theta", "r = 8 m")
     assert err.value == (0.45, -0.31)
+
+
+def test_a_misspelt_elastic_axis_key_is_named_before_the_missing_one(tmp_path):
+    # "kapa" instead of "kappa": the unknown key is the cause, not a missing kappa
+    p = tmp_path / "typo.toml"
+    p.write_text('name = "x"\n[rotor]\nradius = 8.0\nhinge_offset = 0.3\nomega = 23.0\n'
+                 '[blade]\nmass = 9.0\nEI = 1e5\nGJ = 1e5\nI_theta = 0.1\nchord = 0.4\n'
+                 '[aero]\nrho = 1.2\nlift_slope = 5.7\nkapa = 0.5\n', encoding="utf-8")
+    with pytest.raises(CaseError) as e:
+        fbc.load_case(p)
+    assert e.value.field == "aero.kapa" and "did you mean aero.kappa" in str(e.value)
+
+
+def test_lift_slope_per_degree_is_refused():
+    with pytest.raises(CaseError) as e:
+        Aero(rho=1.2, lift_slope=0.1, kappa=0.5)
+    assert e.value.field == "aero.lift_slope" and "per degree" in str(e.value)
+
+
+def test_saved_and_loaded_cases_compare_equal_whatever_their_source(tmp_path):
+    c = fbc.load_case("uniform")
+    back = fbc.load_case(fbc.save_case(c, tmp_path / "u.toml"))
+    assert back == c and back.source != c.source
