@@ -381,6 +381,10 @@ class FloquetResult:
         ``|ln det Q - int tr A dt|`` (a relative error of ``det Q``).
     status : int
         0 when the checks pass, 1 when one of them fails (see ``message``).
+    mode_mean_square : ndarray (n, n) or None
+        Row ``k``: the mean square of each state along the periodic part of mode ``k`` over
+        one period, normalised to sum 1 (which states a mode lives in, averaged over the
+        period rather than read at ``t0``); None when the exponents were not resolved.
     """
 
     system: PeriodicSystem | None
@@ -405,6 +409,7 @@ class FloquetResult:
     used_schur: bool = False
     factors: np.ndarray | None = field(default=None, repr=False)
     grid: np.ndarray | None = field(default=None, repr=False)
+    mode_mean_square: np.ndarray | None = field(default=None, repr=False)
     _modes: FloquetModes | None = field(default=None, repr=False)
 
     @property
@@ -544,15 +549,20 @@ def _harmonics(X, t, period, s):
     return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
 
 
-def _resolve(F, grid, V, s0, period, samples=None) -> np.ndarray:
+def _resolve(F, grid, V, s0, period, samples=None):
     """Dominant-harmonic rule: shift each principal exponent by ``i 2 pi j / T``.
 
     Works on leading batch axes (``F (..., N, n, n)``, ``V (..., n, k)``, ``s0 (..., k)``).
+    Returns the resolved exponents and the mean square of each state along each mode's
+    periodic part, normalised to sum 1 per mode (``(..., k, n)``; independent of ``j``).
     """
     modes = _modes_from(F, grid, V, s0, period, samples)
     power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
     j = modes.harmonic_numbers[np.argmax(power, axis=-1)]
-    return s0 + 2j * np.pi * j / period
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        ms = np.mean(np.abs(modes.periodic) ** 2, axis=-2)
+        ms = np.nan_to_num(ms / np.sum(ms, axis=-1, keepdims=True), nan=0.0)
+    return s0 + 2j * np.pi * j / period, ms
 
 
 #: samples of each Floquet mode over the period used to resolve the exponents; every step
@@ -763,10 +773,11 @@ def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, 
         s0 = np.log(lam.astype(complex)) / period
     n = Q.shape[0]
     finite = bool(np.all(np.isfinite(lam)))
+    ms = None
     if resolved is not None and finite:
-        s, rule = resolved, RULE
+        (s, ms), rule = resolved, RULE
     elif resolve and F is not None and finite:
-        s = _resolve(F, grid, V, s0, period)
+        s, ms = _resolve(F, grid, V, s0, period)
         rule = RULE
     else:
         s = s0
@@ -774,6 +785,8 @@ def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, 
     # order: largest |lambda| first, then the positive (resolved) frequency first
     order = np.lexsort((-s.imag, -np.round(np.abs(lam), 12)))
     lam, s, s0, V = lam[order], s[order], s0[order], V[:, order]
+    if ms is not None:
+        ms = ms[order]
     # det Q = prod(lambda_k): checking the multipliers themselves (also the tiny ones)
     with np.errstate(divide="ignore"):
         logdet = float(np.sum(np.log(np.abs(lam)))) if lam.size else 0.0
@@ -796,7 +809,8 @@ def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, 
         eigenvectors=V, exponent_rule=rule, refinement_error=change, error_estimate=estimate,
         liouville_residual=float(lres), trace_integral=float(trace_int), status=status,
         message=message, nfev=nfev, elapsed=elapsed, used_schur=used,
-        factors=F if keep_factors else None, grid=grid if keep_factors else None)
+        factors=F if keep_factors else None, grid=grid if keep_factors else None,
+        mode_mean_square=ms)
 
 
 def _scipy_monodromy(system: PeriodicSystem, t0, rtol, atol, integrator, chunks):
@@ -1022,9 +1036,9 @@ def floquet_batch(
         s0 = np.log(lam.astype(complex)) / T
     if resolve:
         with np.errstate(all="ignore"):
-            s_res = _resolve(F, grid, V, s0, T)
+            s_res, ms_all = _resolve(F, grid, V, s0, T)
     else:
-        s_res = s0
+        s_res, ms_all = s0, None
     elapsed = (time.perf_counter() - t_start) / max(P, 1)
     out = []
     rtol_check = max(CHECK_TOL, 10 * rtol)
@@ -1034,5 +1048,6 @@ def floquet_batch(
                            trace_int=trace_int[p], change=_opt(change[p]),
                            estimate=_opt(est[p]), nfev=nfev,
                            elapsed=elapsed, rtol_check=rtol_check, keep_factors=False,
-                           resolve=False, resolved=s_res[p] if resolve else None))
+                           resolve=False,
+                           resolved=(s_res[p], ms_all[p]) if resolve else None))
     return out

@@ -484,7 +484,7 @@ class BladeFloquetResult:
             s, srad = self.exponents[k], self.exponents_rad_s[k]
             share = float(np.max(self.kind_shares[k]))
             lines.append(
-                f"{k:>2} {lam.real:>11.6f}{lam.imag:>+12.6f}j {abs(lam):>9.6f} "
+                f"{k:>2} {lam.real:>11.4g}{lam.imag:>+12.4g}j {abs(lam):>9.4g} "
                 f"{s.real:>11.5f}{s.imag:>+12.5f}j {srad.real:>11.4f}{srad.imag:>+12.4f}j "
                 f"{self.damping_ratio[k]:>8.4f} {self.frequency[k]:>9.4f} "
                 f"{self.frequency_rad_s[k]:>10.3f} {self.mode_kind[k]:>8} {share:>5.2f} "
@@ -770,12 +770,11 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
     n = asm.n
     kinds = tuple(structure.kinds)
     shares = None
-    try:
-        modes = res.modes()
-        p = np.asarray(modes.periodic)                  # (k, m, 2n)
-        shares = mode_kind_shares(p, kinds, asm.Ms, asm.Ks, asm.omega).mean(axis=1)
-    except Exception:                                   # no stored factors (e.g. scipy)
-        shares = None
+    if res.mode_mean_square is not None:
+        # strain energy of each kind averaged over the revolution along the Floquet mode
+        # (the same measure as the stability maps)
+        shares = mode_kind_shares(np.sqrt(res.mode_mean_square), kinds, asm.Ms, asm.Ks,
+                                  asm.omega)
     if shares is None or shares.shape[0] != 2 * n:
         V = res.eigenvectors
         if V is None:

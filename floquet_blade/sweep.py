@@ -393,7 +393,10 @@ def _fill(rec, j: int, res, kinds, nmax: int, weights=None) -> None:
     if kinds is not None:
         try:
             V = getattr(res, "eigenvectors", None)
-            if V is not None:  # columns in the order of res.multipliers
+            ms = getattr(res, "mode_mean_square", None)
+            if ms is not None:  # averaged over the revolution, as fb.analyze does
+                v = np.sqrt(np.asarray(ms)[k])
+            elif V is not None:  # columns in the order of res.multipliers
                 v = np.asarray(V)[:, k]
             else:
                 w, V = np.linalg.eig(np.asarray(res.monodromy))

@@ -62,8 +62,9 @@ def test_every_map_point_equals_single_point_analysis(case, small_map):
         k = int(np.argmax(r.exponents.real))
         assert m.max_real_exponent[i, j] == pytest.approx(r.exponents[k].real, rel=1e-9, abs=1e-12)
         assert m.frequency[i, j] == pytest.approx(abs(r.exponents[k].imag), rel=1e-8, abs=1e-10)
-        # kind of the least-stable mode, where it is clearly one or the other
+        # kind of the least-stable mode: the same revolution-averaged strain-energy share
         share = m.torsion_share[i, j]
+        assert share == pytest.approx(r.kind_shares[k][1], rel=1e-6, abs=1e-9)
         if abs(share - 0.5) > 0.3:
             assert m.kind[i, j] == r.mode_kind[k]
         # frozen azimuth: max over psi of max Re of the frozen roots
