@@ -197,6 +197,15 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     stem = out / f"{case.name}-map"
+    if stem.with_suffix(".nc").exists():  # say so: the files of an earlier sweep go
+        try:
+            earlier = sweep.MapResult.load(stem.with_suffix(".nc"))
+            if earlier.inputs != result.inputs:
+                print(f"floquet-blade map: replacing {stem.name}.nc/.csv/.png of an earlier "
+                      f"sweep ({' x '.join(earlier.dims)}) in {out}; its checkpoints stay "
+                      f"(use another --out to keep both)", file=sys.stderr)
+        except Exception:  # noqa: BLE001 - an unreadable file is simply replaced
+            pass
     nc = result.save(stem.with_suffix(".nc"))
     csv = stem.with_suffix(".csv")
     result.to_csv(csv)
