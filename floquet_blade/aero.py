@@ -71,6 +71,12 @@ COEFFICIENT_NAMES: dict[str, tuple[str, str, str]] = {
     "S11": ("C", "torsion", "bending"),
 }
 
+#: SI units of the named coefficients, with a bending coordinate in metres of tip flap and
+#: a torsion coordinate in radians of tip twist (generalized force N in a bending equation,
+#: N m in a torsion one)
+COEFFICIENT_UNITS = {"Q11": "N/m", "P11": "N s/m", "m11": "N/rad", "q11": "N m/rad",
+                     "p11": "N m s/rad", "R11": "N", "S11": "N s"}
+
 
 class StructureLike(Protocol):
     """What the aerodynamics needs of a generalized structure (``fb.generalized(case)``)."""
@@ -559,8 +565,7 @@ class AeroCoefficients:
         deg = np.degrees(self.psi)
         for ax, nm in zip(axes.flat, names):
             vals = self.coefficient(nm)
-            mat = COEFFICIENT_NAMES[nm][0]
-            unit = "N m" if mat == "K" else "N m s"
+            unit = COEFFICIENT_UNITS[nm]
             for k, mu in enumerate(self.mu):
                 ax.plot(deg, vals[k], label=f"mu = {mu:g}")
             ax.axhline(0.0, color="0.6", lw=0.6)
