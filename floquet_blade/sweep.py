@@ -364,6 +364,25 @@ def _generic_groups(spec: _Spec, points: list[dict], rec, local: list[int]):
     return out
 
 
+def _axis_label(name: str, inputs: Mapping[str, Any] | None = None) -> str:
+    """``"x_theta (m)"``: an axis name with the unit of the case parameter it is."""
+    from .cases import UNITS
+    from .blade import Case
+
+    if inputs is not None and not inputs.get("case"):
+        return name  # a factory's keyword: no unit known
+    if name in ("kappa", "aero.kappa"):
+        return f"{name} (chords)"
+    if name in ("x_ea", "aero.x_ea", "blade.x_ea"):
+        return f"{name} (chord fraction from the LE)"
+    try:
+        table, key = Case.owner(name)
+    except Exception:  # noqa: BLE001 - a factory keyword: no unit known
+        return name
+    unit = UNITS.get(f"{table}.{key}", "")
+    return f"{name} ({unit})" if unit and unit != "-" else name
+
+
 def _kind_share(v: np.ndarray, kinds: tuple[str, ...], weights) -> float:
     """Torsion share of state vector ``v = [q, dq/dpsi]`` (as ``model.mode_kind_shares``)."""
     if weights is not None:
@@ -1256,8 +1275,8 @@ class MapResult:
                 # below the axes: the map's corners are often where the boundary runs
                 ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12),
                           ncol=len(handles), fontsize="small", frameon=False)
-            ax.set_xlabel(xn)
-            ax.set_ylabel(yn)
+            ax.set_xlabel(_axis_label(xn, self.inputs))
+            ax.set_ylabel(_axis_label(yn, self.inputs))
         else:
             xn = numeric[0]
             x = self.axes[xn]
@@ -1280,7 +1299,7 @@ class MapResult:
                         ax.axvline(xc, color=f"C{i}", ls="--", lw=1,
                                    label=None if k else f"frozen-azimuth boundary {lab}".strip())
             ax.axhline(level, color="k", lw=1, label=r"stability boundary $|\lambda| = 1$")
-            ax.set_xlabel(xn)
+            ax.set_xlabel(_axis_label(xn, self.inputs))
             ax.set_ylabel(label if quantity == "spectral_radius" or not frozen
                           else label + " / frozen max Re")
             ax.legend(fontsize="small")

@@ -99,7 +99,7 @@ def test_blade_map_round_trip_and_plot(case, small_map, tmp_path):
     # the case is kept and rebuilt exactly (all but the file it was read from)
     assert back.case() == dataclasses.replace(case, source=None)
     fig = back.plot()
-    assert fig.axes[0].get_xlabel() == "mu" and fig.axes[0].get_ylabel() == "kappa"
+    assert fig.axes[0].get_xlabel() == "mu" and fig.axes[0].get_ylabel() == "kappa (chords)"
 
 
 def test_houbolt_brooks_goes_unstable_near_its_critical_eccentricity(case):
