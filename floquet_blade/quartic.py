@@ -260,8 +260,8 @@ class FrozenQuartic:
         axes[2].set_xticks(np.arange(0, 361, 90))
         for ax in axes:
             ax.grid(True, alpha=0.3)
-        fig.suptitle(f"{self.case.name}: 2-mode frozen-azimuth roots (JA 21-22), "
-                     f"mu = {self.case.mu:g}, {self.case.ea_text()}")
+        fig.suptitle(f"{self.case.name}: 2-mode frozen-azimuth roots (JA 21-22)\n"
+                     f"mu = {self.case.mu:g}, {self.case.ea_text()}", fontsize="medium")
         fig.tight_layout()
         return fig
 
