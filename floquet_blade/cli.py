@@ -28,6 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"floquet_blade {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    parser._fb_sub = sub.choices  # the sub-command parsers, for error hints
     for name in COMMANDS:
         try:
             mod = importlib.import_module(f".commands.{name}", __package__)
@@ -39,9 +40,52 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _is_number(text: str) -> bool:
+    try:
+        float(text.split(":")[0])
+        return True
+    except ValueError:
+        return False
+
+
+def _unknown_options(parser: argparse.ArgumentParser, args, unknown: list[str]) -> str:
+    """One line naming the unknown options with the closest known ones (or, for ``map``,
+    the ``--axis NAME=SPEC`` form when the name is a case parameter)."""
+    import difflib
+
+    sub = getattr(parser, "_fb_sub", {}).get(getattr(args, "command", None))
+    known = [o for a in (sub or parser)._actions for o in a.option_strings]
+    hints = []
+    after_option = False
+    for u in unknown:
+        name = u.split("=", 1)[0]
+        if not name.startswith("-") or _is_number(name):
+            if not after_option:  # (a value after an unknown option is that option's)
+                hints.append(f"{u!r} (unexpected argument)")
+            after_option = False
+            continue
+        after_option = "=" not in u
+        close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        hint = f"did you mean {close[0]}?" if close else ""
+        if getattr(args, "command", None) == "map":
+            from .blade import Case
+
+            try:
+                Case.owner(name.lstrip("-"))
+                hint = (hint + " " if hint else "") + (
+                    f"any case parameter is an axis with --axis {name.lstrip('-')}=SPEC")
+            except Exception:  # noqa: BLE001 - not a case parameter
+                pass
+        hints.append(f"{name} ({hint})" if hint else name)
+    return "unrecognized arguments: " + ", ".join(hints)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:
+        sub = getattr(parser, "_fb_sub", {}).get(getattr(args, "command", None))
+        (sub or parser).error(_unknown_options(parser, args, unknown))
     if not getattr(args, "func", None):
         parser.print_help()
         return 1

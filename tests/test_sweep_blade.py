@@ -296,3 +296,16 @@ def test_map_command_takes_grid_specs_that_start_with_a_minus(tmp_path, capsys):
     rc = cli.main(["map", "uniform", "--mu", "-1,0", "--out", str(out), "--no-progress"])
     err = capsys.readouterr().err
     assert rc == 2 and "flight.mu = -1.0" in err and "Traceback" not in err
+
+
+def test_map_command_hints_at_misspelt_options(capsys):
+    # an unknown option exits 2 with the closest known one, or the --axis form for a case
+    # parameter, instead of argparse's bare "unrecognized arguments"
+    with pytest.raises(SystemExit) as e:
+        cli.main(["map", "uniform", "--kapa", "0.3:0.5:3"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "--kapa (did you mean --kappa?)" in err and "0.3:0.5:3" not in err.splitlines()[-1]
+    with pytest.raises(SystemExit):
+        cli.main(["map", "uniform", "--GJ", "3e4:5e4:3"])
+    assert "--axis GJ=SPEC" in capsys.readouterr().err
