@@ -1241,6 +1241,16 @@ class MapResult:
         title = self.inputs.get("case", {}).get("name") or self.inputs.get("callable", "")
         fixed = {n: _scalar(v[index[n]]) for n, v in self.axes.items()
                  if not isinstance(index[n], slice)}
+        if self.inputs.get("case"):  # the case's own mu / kappa when they are not swept
+            try:
+                case = self.case()
+                for name in ("mu", "kappa"):
+                    if name not in self.axes and not (name == "kappa" and (
+                            case.spanwise_ea or {"x_ea", "aero.x_ea", "blade.x_ea"}
+                            & set(self.axes))):
+                        fixed[name] = float(case.get(name))
+            except Exception:  # noqa: BLE001 - a title detail only
+                pass
         if fixed:
             title += "  (" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
                                        for k, v in fixed.items()) + ")"
