@@ -17,6 +17,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import InputError
+from ._common import add_flight_options, add_plot_options
 
 METHODS = ("magnus4", "magnus6", "rk4", "hsu", "scipy")
 
@@ -28,18 +29,12 @@ def register(subparsers) -> argparse.ArgumentParser:
         description="Floquet transition matrix [Q] over one revolution of the blade's "
                     "periodic system, its multipliers and exponents, beside the "
                     "frozen-azimuth roots.")
-    p.add_argument("case", metavar="CASE", help="case file (.toml) or the name of a bundled case")
-    p.add_argument("--mu", type=float, default=None, help="advance ratio (default: the case's)")
-    p.add_argument("--kappa", type=float, default=None,
-                   help="EA to reversed-flow centre of pressure, chords: x_ea = 0.75 - kappa "
-                        "(default: the case's)")
+    add_flight_options(p)
     p.add_argument("--method", default=None, choices=METHODS,
                    help="integrator of the transition matrix (default: the engine's)")
     p.add_argument("--steps", type=int, default=None,
                    help="steps per revolution (default: automatic, refined to 1e-9)")
-    p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
-                   help="output directory for the plot (default: %(default)s)")
-    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    add_plot_options(p)
     p.set_defaults(func=run)
     return p
 

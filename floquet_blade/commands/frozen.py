@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ._common import add_flight_options, add_plot_options
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -29,17 +30,12 @@ def register(subparsers) -> argparse.ArgumentParser:
         "frozen", help="frozen-azimuth roots of a blade versus azimuth",
         description="Eigenvalues of the blade's A(psi) at fixed azimuths (and the 2-mode "
                     "quartic's coupling ratio).")
-    p.add_argument("case", metavar="CASE", help="case file (.toml) or the name of a bundled case")
-    p.add_argument("--mu", type=float, default=None, help="advance ratio (default: the case's)")
-    p.add_argument("--kappa", type=float, default=None,
-                   help="EA to reversed-flow centre of pressure, chords (default: the case's)")
+    add_flight_options(p)
     p.add_argument("--points", type=int, default=145,
                    help="azimuths over one revolution (default: %(default)s)")
     p.add_argument("--every", type=float, default=30.0,
                    help="print the roots every this many degrees (default: %(default)s)")
-    p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
-                   help="output directory for the plot (default: %(default)s)")
-    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    add_plot_options(p)
     p.set_defaults(func=run)
     return p
 

@@ -1,0 +1,21 @@
+"""Options shared by the sub-commands that analyse one flight condition of a case."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_flight_options(p: argparse.ArgumentParser) -> None:
+    """``CASE``, ``--mu`` and ``--kappa`` (overrides of the case's flight condition)."""
+    p.add_argument("case", metavar="CASE", help="case file (.toml) or the name of a bundled case")
+    p.add_argument("--mu", type=float, default=None, help="advance ratio (default: the case's)")
+    p.add_argument("--kappa", type=float, default=None,
+                   help="EA to reversed-flow centre of pressure, chords: x_ea = 0.75 - kappa "
+                        "(default: the case's)")
+
+
+def add_plot_options(p: argparse.ArgumentParser) -> None:
+    """``--out DIR`` and ``--no-plot``."""
+    p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
+                   help="output directory for the plot (default: %(default)s)")
+    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
