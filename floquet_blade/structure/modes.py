@@ -20,6 +20,8 @@ Houbolt-Brooks torsion root moves as ``x_theta`` grows, CR-2379 Table 3).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -306,18 +308,32 @@ class FanResult:
                 out.setdefault(lab, np.full(self.omegas.size, np.nan))[i] = self.frequencies[i, k]
         return dict(sorted(out.items(), key=lambda kv: (kv[0][0], int(kv[0][1:]))))
 
-    def plot(self, per_rev_lines: tuple[int, ...] = (1, 2, 3, 4, 5, 6)):
-        """Frequencies (rad/s) versus rotor speed with the ``n/rev`` lines."""
+    def plot(self, per_rev_lines: tuple[int, ...] | None = None):
+        """Frequencies (rad/s) versus rotor speed with the ``n/rev`` lines.
+
+        ``per_rev_lines`` defaults to every ``n/rev`` ray that enters the plot (at most 12);
+        each is labelled where it leaves the plot (right edge or top).
+        """
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(8.5, 5.5))
         om = self.omegas
         top = np.nanmax(self.frequencies) * 1.08
-        for n in per_rev_lines:
+        if per_rev_lines is None:
+            lowest = max(om[0], 1e-12 * om[-1])
+            per_rev_lines = tuple(n for n in range(1, 9) if n * lowest < top)
+        span = max(om[-1] - om[0], 1e-12)
+        last_top = math.inf
+        for n in sorted(per_rev_lines):
             ax.plot(om, n * om, ":", color="0.6", lw=0.8)
-            if n * om[-1] < top:
+            if n * om[-1] < top:  # leaves through the right edge
                 ax.annotate(f"{n}/rev", (om[-1], n * om[-1]), xytext=(3, -3),
                             textcoords="offset points", fontsize="x-small", color="0.4")
+            elif om[0] < top / n and last_top - top / n > 0.06 * span:  # through the top
+                ax.annotate(f"{n}/rev", (top / n, top), xytext=(-3, -10),
+                            textcoords="offset points", fontsize="x-small", color="0.4",
+                            ha="right")
+                last_top = top / n
         nb = nt = 0
         for lab, f in self.series().items():
             bending = lab.startswith("B")
@@ -329,7 +345,6 @@ class FanResult:
                     ms=3, label=lab)
         ax.axvline(self.case.rotor.omega, color="0.3", lw=0.8,
                    label=f"case Omega\n= {self.case.rotor.omega:g} rad/s")
-        span = max(om[-1] - om[0], 1e-12)
         ax.set(xlabel="rotor speed Omega (rad/s)", ylabel="frequency (rad/s)", ylim=(0, top),
                xlim=(om[0] - 0.02 * span, om[-1] + 0.09 * span),
                title=f"{self.case.name}: fan (Southwell) plot, {self.case.model.formulation}")
