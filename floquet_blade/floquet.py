@@ -178,12 +178,22 @@ def _ordered_product(F: np.ndarray) -> np.ndarray:
 
 
 def _chunk_products(F: np.ndarray, chunks: int) -> np.ndarray:
-    """Group the N factors (last three axes) into ``chunks`` consecutive products."""
-    N = F.shape[-3]
+    """Group the N factors (last three axes) into ``chunks`` consecutive products.
+
+    The groups hold ``L`` or ``L + 1`` factors; each length is reduced in one batched tree
+    product.
+    """
+    N, n = F.shape[-3], F.shape[-1]
     chunks = max(1, min(chunks, N))
     bounds = np.linspace(0, N, chunks + 1).round().astype(int)
-    return np.stack([_ordered_product(F[..., a:b, :, :]) for a, b in zip(bounds[:-1], bounds[1:])],
-                    axis=-3)
+    starts, lengths = bounds[:-1], np.diff(bounds)
+    out = np.empty(F.shape[:-3] + (chunks, n, n), dtype=F.dtype)
+    for L in np.unique(lengths):
+        sel = np.nonzero(lengths == L)[0]
+        idx = starts[sel][:, None] + np.arange(L)[None, :]
+        seg = F[..., idx, :, :]
+        out[..., sel, :, :] = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]
+    return out
 
 
 def _periodic_schur_eigvals(chunks: np.ndarray) -> np.ndarray:
@@ -226,9 +236,15 @@ def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) 
     rho = mags.max() if n else 0.0
     if n <= 1 or rho == 0 or mags.min() >= threshold * rho or depth > n:
         return lam
-    both = _two_sided_eigvals(F, lam)  # enough unless the spread is extreme
+    both, smallest = _two_sided_eigvals(F, lam)  # enough unless the spread is extreme
     if both is not None:
         return both
+    if np.isfinite(smallest) and smallest > 0 and F.shape[0] > 2:
+        # as few factor groups as keep each group's own spread near 1e4: the sweep below
+        # costs a QR step per group (the Liouville bound used to form them is loose)
+        need = int(math.ceil(math.log(rho / smallest) / math.log(1e4))) + 1
+        if need < F.shape[0]:
+            F = _chunk_products(F, max(2, need))
     thr = threshold * rho
     T, Z0, k = scipy.linalg.schur(Q, output="real", sort=lambda re, im: np.hypot(re, im) >= thr)
     if k == 0 or k == n:
@@ -256,26 +272,29 @@ def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
     are inverted one by one, so ``Q^-1`` is formed as accurately as ``Q``. ``eig(Q)`` is good
     relative to the multipliers down to ``reach * rho``, the inverse side up to
     ``lambda_min / reach``. Returns None when some multiplier lies in neither range (then
-    use periodic deflation).
+    use periodic deflation). Also returns the smallest multiplier's size from the inverse
+    side (accurate in either case; NaN when it could not be formed): ``(values, smallest)``.
     """
     n = lam.size
     try:
         Cinv = np.linalg.inv(C)
     except np.linalg.LinAlgError:
-        return None
+        return None, math.nan
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         Qinv = _ordered_product(Cinv[::-1])
         if not np.all(np.isfinite(Qinv)):
-            return None
+            return None, math.nan
         small = 1.0 / scipy.linalg.eigvals(Qinv)
     if not np.all(np.isfinite(small)):
-        return None
+        return None, math.nan
     rho = np.max(np.abs(lam))
     big = lam[np.abs(lam) >= reach * rho]
-    small = small[np.argsort(np.abs(small))][: n - big.size]
+    small = small[np.argsort(np.abs(small))]
+    smallest = float(np.abs(small[0])) if small.size else math.nan
+    small = small[: n - big.size]
     if small.size and np.abs(small[-1]) > np.abs(small[0]) / reach:
-        return None  # a multiplier in the gap between the two ends
-    return np.concatenate([big, small])
+        return None, smallest  # a multiplier in the gap between the two ends
+    return np.concatenate([big, small]), smallest
 
 
 def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
