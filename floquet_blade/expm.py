@@ -5,6 +5,11 @@ matrix products), with per-matrix scaling and squaring so that ``||X / 2^s||_1 <
 the truncation error is then below ``0.8**17 / 17! = 6e-17`` relative. The steps of a
 Floquet integration have small, similar norms, so most matrices need no squaring at all
 and the whole batch costs a handful of ``numpy.matmul`` calls.
+
+A diagonal similarity ``D`` (``scale``, powers of two from
+:func:`scipy.linalg.matrix_balance`, so that applying it is exact) can be given:
+``exp(X) = D exp(D^-1 X D) D^-1``. For the state ``[q, dq/dpsi]`` of a blade with a stiff
+torsion mode it lowers the norm, and so the squarings, by a factor of about ten.
 """
 
 from __future__ import annotations
@@ -20,8 +25,12 @@ _THETA = 0.8
 _COEF = np.array([1.0 / math.factorial(k) for k in range(_DEGREE + 1)])
 
 
-def expm_batch(X: np.ndarray) -> np.ndarray:
+def expm_batch(X: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
     """``exp(X[k])`` for every matrix of a stack ``X`` of shape ``(..., n, n)``.
+
+    ``scale`` (optional, broadcastable to ``X.shape[:-1]``): the diagonal of a balancing
+    similarity ``D``; the exponential is computed as ``D exp(D^-1 X D) D^-1``. Use powers
+    of two (then the similarity itself adds no round-off).
 
     Examples
     --------
@@ -30,12 +39,19 @@ def expm_batch(X: np.ndarray) -> np.ndarray:
     >>> X = np.random.default_rng(0).normal(size=(5, 3, 3))
     >>> bool(np.allclose(expm_batch(X), expm(X), rtol=1e-13, atol=1e-13))
     True
+    >>> d = np.array([1.0, 8.0, 0.25])
+    >>> bool(np.allclose(expm_batch(X, scale=d), expm(X), rtol=1e-13, atol=1e-13))
+    True
     """
     X = np.asarray(X)
     shape = X.shape
     n = shape[-1]
     if X.ndim < 2 or shape[-2] != n:
         raise ValueError(f"expm_batch needs (..., n, n) arrays, got {shape}")
+    if scale is not None:
+        d = np.asarray(scale, dtype=float)
+        ratio = d[..., None, :] / d[..., :, None]       # D^-1 X D: X_ij d_j / d_i
+        return expm_batch(X * ratio) / ratio
     X = X.reshape((-1, n, n))
     norms = np.abs(X).sum(axis=-2).max(axis=-1)
     with np.errstate(divide="ignore"):

@@ -78,15 +78,16 @@ def _comm(X, Y):
 
 
 # -------------------------------------------------------------------------------------------
-# step maps: each takes (sampler, grid) and returns (factors (..., N, n, n), nfev)
-# `sampler(t)` returns A at the 1-D array t with shape (..., len(t), n, n).
+# step maps: each takes (sampler, grid, scale) and returns (factors (..., N, n, n), nfev)
+# `sampler(t)` returns A at the 1-D array t with shape (..., len(t), n, n); `scale`
+# (..., 1, n) or None is a balancing diagonal for the exponentials (see `_balance`).
 # -------------------------------------------------------------------------------------------
 def _nodes(grid: np.ndarray, c: np.ndarray) -> np.ndarray:
     h = np.diff(grid)
     return (grid[:-1, None] + h[:, None] * c[None, :]).ravel()
 
 
-def _magnus4(sampler, grid):
+def _magnus4(sampler, grid, scale=None):
     h = np.diff(grid)
     N = h.size
     A = sampler(_nodes(grid, _GL2))
@@ -94,10 +95,10 @@ def _magnus4(sampler, grid):
     A1, A2 = A[..., 0, :, :], A[..., 1, :, :]
     hh = h[:, None, None]
     omega = 0.5 * hh * (A1 + A2) + (math.sqrt(3) / 12) * hh ** 2 * _comm(A2, A1)
-    return expm_batch(omega), 2 * N
+    return expm_batch(omega, scale), 2 * N
 
 
-def _magnus6(sampler, grid):
+def _magnus6(sampler, grid, scale=None):
     # Blanes, Casas & Ros (2000) sixth-order Magnus with 3 Gauss-Legendre nodes
     h = np.diff(grid)
     N = h.size
@@ -111,10 +112,10 @@ def _magnus6(sampler, grid):
     c1 = _comm(a1, a2)
     c2 = -(1.0 / 60.0) * _comm(a1, 2.0 * a3 + c1)
     omega = a1 + a3 / 12.0 + (1.0 / 240.0) * _comm(-20.0 * a1 - a3 + c1, a2 + c2)
-    return expm_batch(omega), 3 * N
+    return expm_batch(omega, scale), 3 * N
 
 
-def _rk4(sampler, grid):
+def _rk4(sampler, grid, scale=None):  # a polynomial step map: no scaling needed
     h = np.diff(grid)
     N = h.size
     t = np.concatenate([grid[:-1, None], (grid[:-1] + 0.5 * h)[:, None], grid[1:, None]], axis=1)
@@ -131,10 +132,10 @@ def _rk4(sampler, grid):
     return eye + (hh / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4), 3 * N
 
 
-def _hsu(sampler, grid):
+def _hsu(sampler, grid, scale=None):
     h = np.diff(grid)
     A = sampler(0.5 * (grid[:-1] + grid[1:]))
-    return expm_batch(h[:, None, None] * A), h.size
+    return expm_batch(h[:, None, None] * A, scale), h.size
 
 
 @dataclass(frozen=True)
@@ -219,8 +220,40 @@ def _periodic_schur_eigvals(chunks: np.ndarray) -> np.ndarray:
 SPREAD = 1e-4
 
 
+def _pow2(k: int) -> int:
+    """The smallest power of two >= ``k`` (group counts: points of a batch share them)."""
+    return 1 << max(0, int(k) - 1).bit_length()
+
+
+def _eigvals_stack(M: np.ndarray) -> np.ndarray:
+    """``eigvals`` of a stack ``(B, n, n)``; NaN rows where ``M`` is not finite or LAPACK fails."""
+    out = np.full(M.shape[:-1], np.nan + 0j)
+    ok = np.all(np.isfinite(M), axis=(-2, -1))
+    if ok.any():
+        try:
+            out[ok] = np.linalg.eigvals(M[ok])
+        except np.linalg.LinAlgError:
+            for i in np.nonzero(ok)[0]:
+                try:
+                    out[i] = np.linalg.eigvals(M[i])
+                except np.linalg.LinAlgError:
+                    pass
+    return out
+
+
 def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) -> np.ndarray:
     """Eigenvalues of ``F[N-1] @ ... @ F[0]`` accurate relative to their own size.
+
+    The single-product form of :func:`_deflated_eigvals_batch` (``F`` of shape
+    ``(N, n, n)``).
+    """
+    return _deflated_eigvals_batch(F[None], threshold, depth)[0]
+
+
+def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
+                            depth: int = 0) -> np.ndarray:
+    """Eigenvalues of each product ``F[b, N-1] @ ... @ F[b, 0]``, accurate relative to their
+    own size; ``F`` has shape ``(B, N, n, n)``, the result ``(B, n)``.
 
     Periodic deflation: the dominant multipliers (``|lambda| >= threshold * rho``) and their
     invariant subspace are well determined by the product; the subspace is carried through
@@ -228,40 +261,116 @@ def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) 
     ``Z_j' F_j Z_{j-1}`` block upper triangular. The remaining multipliers are those of the
     product of the trailing blocks, formed factor by factor without ever multiplying the
     small part by the large one; the same treatment is applied to them in turn.
+
+    Batched: products that need the same treatment (the same number of factor groups and
+    of dominant multipliers) go through each step together; the groups are powers of two
+    chosen per product, so every product's result is the same in any batch.
     """
-    n = F.shape[-1]
+    B, _N, n = F.shape[0], F.shape[-3], F.shape[-1]
     Q = _ordered_product(F)
-    lam = scipy.linalg.eigvals(Q)
+    lam = _eigvals_stack(Q)
+    out = lam.copy()
+    if n <= 1 or depth > n:
+        return out
     mags = np.abs(lam)
-    rho = mags.max() if n else 0.0
-    if n <= 1 or rho == 0 or mags.min() >= threshold * rho or depth > n:
-        return lam
-    both, smallest = _two_sided_eigvals(F, lam)  # enough unless the spread is extreme
-    if both is not None:
-        return both
-    if np.isfinite(smallest) and smallest > 0 and F.shape[0] > 2:
-        # as few factor groups as keep each group's own spread near 1e4: the sweep below
-        # costs a QR step per group (the Liouville bound used to form them is loose)
-        need = int(math.ceil(math.log(rho / smallest) / math.log(1e4))) + 1
-        if need < F.shape[0]:
-            F = _chunk_products(F, max(2, need))
-    thr = threshold * rho
-    T, Z0, k = scipy.linalg.schur(Q, output="real", sort=lambda re, im: np.hypot(re, im) >= thr)
-    if k == 0 or k == n:
-        return lam
-    big = scipy.linalg.eigvals(T[:k, :k])
-    Z = Z0
-    small = []
-    for j in range(F.shape[0]):
-        Y = F[j] @ Z[:, :k]
-        Zn, _r = np.linalg.qr(Y, mode="complete")
-        # keep the complement's orientation close to the previous one (well-scaled blocks)
-        G = Zn.T @ F[j] @ Z
-        small.append(G[k:, k:])
-        Z = Zn
-    close = (Z0.T @ Z)[k:, k:]
-    trailing = np.array(small + [close])
-    return np.concatenate([big, _deflated_eigvals(trailing, threshold, depth + 1)])
+    rho = mags.max(axis=-1)
+    with np.errstate(invalid="ignore"):
+        todo = np.isfinite(rho) & (rho > 0) & (mags.min(axis=-1) < threshold * rho)
+    idx = np.nonzero(todo)[0]
+    if idx.size == 0:
+        return out
+    both, smallest = _two_sided_eigvals_batch(F[idx], lam[idx])
+    rest = []
+    for b, vals, sm in zip(idx, both, smallest):
+        if vals is not None:
+            out[b] = vals
+        else:
+            rest.append((b, sm))
+    # the rest by periodic deflation, bucketed by (factor groups, dominant count)
+    buckets: dict[tuple[int, int], list] = {}
+    for b, sm in rest:
+        Fb = F[b]
+        if np.isfinite(sm) and sm > 0 and Fb.shape[0] > 2:
+            # as few factor groups as keep each group's own spread near 1e4: the sweep below
+            # costs a QR step per group (the Liouville bound used to form them is loose)
+            need = _pow2(int(math.ceil(math.log(rho[b] / sm) / math.log(1e4))) + 1)
+            if need < Fb.shape[0]:
+                Fb = _chunk_products(Fb, max(2, need))
+        thr = threshold * rho[b]
+        try:
+            T, Z0, k = scipy.linalg.schur(_ordered_product(Fb), output="real",
+                                          sort=lambda re, im: np.hypot(re, im) >= thr)
+        except (ValueError, np.linalg.LinAlgError):
+            continue  # keep eig's values; the Liouville check reports the inaccuracy
+        if k == 0 or k == n:
+            continue
+        big = scipy.linalg.eigvals(T[:k, :k])
+        buckets.setdefault((Fb.shape[0], k), []).append((b, Fb, Z0, big))
+    for (_G, k), items in buckets.items():
+        bs = np.array([it[0] for it in items])
+        Fk = np.stack([it[1] for it in items])                    # (m, G, n, n)
+        Z0 = np.stack([it[2] for it in items])                    # (m, n, n)
+        Z = Z0
+        small = []
+        for j in range(Fk.shape[1]):
+            Fj = Fk[:, j]
+            Zn, _r = np.linalg.qr(Fj @ Z[..., :k], mode="complete")
+            # keep the complement's orientation close to the previous one (well-scaled blocks)
+            G = np.swapaxes(Zn, -1, -2) @ Fj @ Z
+            small.append(G[..., k:, k:])
+            Z = Zn
+        close = (np.swapaxes(Z0, -1, -2) @ Z)[..., k:, k:]
+        trailing = np.stack(small + [close], axis=1)              # (m, G + 1, n-k, n-k)
+        tail = _deflated_eigvals_batch(trailing, threshold, depth + 1)
+        for i, b in enumerate(bs):
+            vals = np.concatenate([items[i][3], tail[i]])
+            if np.all(np.isfinite(vals)):
+                out[b] = vals
+    return out
+
+
+def _two_sided_eigvals_batch(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
+    """:func:`_two_sided_eigvals` for a stack of factor groups ``C (B, G, n, n)``.
+
+    Returns two lists of length ``B``: values (or None) and the smallest multiplier's size.
+    """
+    B = C.shape[0]
+    vals: list = [None] * B
+    smallest = [math.nan] * B
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        try:
+            Cinv = np.linalg.inv(C)
+            inverted = np.ones(B, dtype=bool)
+        except np.linalg.LinAlgError:
+            Cinv = np.full_like(C, np.nan)
+            inverted = np.zeros(B, dtype=bool)
+            for b in range(B):
+                try:
+                    Cinv[b] = np.linalg.inv(C[b])
+                    inverted[b] = True
+                except np.linalg.LinAlgError:
+                    pass
+        Qinv = _ordered_product(Cinv[:, ::-1])
+        small_all = 1.0 / _eigvals_stack(Qinv)
+    for b in range(B):
+        if inverted[b]:
+            vals[b], smallest[b] = _pick_two_sided(lam[b], small_all[b], reach)
+    return vals, smallest
+
+
+def _pick_two_sided(lam: np.ndarray, small: np.ndarray, reach: float):
+    """The large multipliers from ``eig(Q)``, the small ones from ``1 / eig(Q^-1)``."""
+    n = lam.size
+    if not np.all(np.isfinite(small)):
+        return None, math.nan
+    rho = np.max(np.abs(lam))
+    big = lam[np.abs(lam) >= reach * rho]
+    small = small[np.argsort(np.abs(small))]
+    smallest = float(np.abs(small[0])) if small.size else math.nan
+    small = small[: n - big.size]
+    if small.size and np.abs(small[-1]) > np.abs(small[0]) / reach:
+        return None, smallest  # a multiplier in the gap between the two ends
+    return np.concatenate([big, small]), smallest
 
 
 def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
@@ -275,26 +384,8 @@ def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
     use periodic deflation). Also returns the smallest multiplier's size from the inverse
     side (accurate in either case; NaN when it could not be formed): ``(values, smallest)``.
     """
-    n = lam.size
-    try:
-        Cinv = np.linalg.inv(C)
-    except np.linalg.LinAlgError:
-        return None, math.nan
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        Qinv = _ordered_product(Cinv[::-1])
-        if not np.all(np.isfinite(Qinv)):
-            return None, math.nan
-        small = 1.0 / scipy.linalg.eigvals(Qinv)
-    if not np.all(np.isfinite(small)):
-        return None, math.nan
-    rho = np.max(np.abs(lam))
-    big = lam[np.abs(lam) >= reach * rho]
-    small = small[np.argsort(np.abs(small))]
-    smallest = float(np.abs(small[0])) if small.size else math.nan
-    small = small[: n - big.size]
-    if small.size and np.abs(small[-1]) > np.abs(small[0]) / reach:
-        return None, smallest  # a multiplier in the gap between the two ends
-    return np.concatenate([big, small]), smallest
+    vals, smallest = _two_sided_eigvals_batch(C[None], lam[None], reach)
+    return vals[0], smallest[0]
 
 
 def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -644,33 +735,63 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
 #: intervals of the composite Gauss rule for the trace integral of floquet_batch
 TRACE_INTERVALS = 8
 #: steps whose factors are built at once: bounds the temporaries of the step maps
-#: (about 10 arrays of ``block x n x n``) independently of the total step count
+#: (about 10 arrays of ``block x n x n``) independently of the total step count; a batch
+#: of systems takes about FACTOR_MATRICES matrices per block (the temporaries then stay
+#: in cache: 13 % faster for 101 blade systems than 256 steps at once), but at least
+#: FACTOR_MIN_BLOCK steps. The blocking does not change any factor.
 FACTOR_BLOCK = 256
+FACTOR_MATRICES = 2048
+FACTOR_MIN_BLOCK = 16
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
 
 
-def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(), t0=0.0):
+def _balance(sample: np.ndarray) -> np.ndarray | None:
+    """Balancing diagonal for the step exponentials, from samples ``(..., m, n, n)`` of A.
+
+    Per system: LAPACK's balancing (``scipy.linalg.matrix_balance``, powers of two, no
+    permutation) of the mean of ``|A|`` over the samples; shape ``(..., 1, n)``. For the
+    blade state ``[q, dq/dpsi]`` it scales each ``q`` by about its own frequency.
+    """
+    mean = np.mean(np.abs(sample), axis=-3)
+    if not np.all(np.isfinite(mean)):
+        return None
+    flat = mean.reshape((-1,) + mean.shape[-2:])
+    out = np.ones(flat.shape[:-1])
+    for i, M in enumerate(flat):
+        if M.any():
+            _B, (d, _perm) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+            out[i] = d
+    return out.reshape(mean.shape[:-2] + (1, mean.shape[-1]))
+
+
+def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(), t0=0.0,
+                      scale=None):
     """Step factors of a fixed-step method: ``(factors (..., N, n, n), grid, nfev)``.
 
-    The factors are built ``FACTOR_BLOCK`` steps at a time into one preallocated array, so
-    the memory peak stays near that of the stored factors themselves.
+    The factors are built a block of steps at a time into one preallocated array, so the
+    memory peak stays near that of the stored factors themselves. ``scale``: a balancing
+    diagonal ``(..., 1, n)`` for the exponentials (:func:`_balance`), or None.
     """
     grid = step_grid(period, steps, tuple(edges), t0)
     step = METHODS[method].step
     N = grid.size - 1
-    if N <= FACTOR_BLOCK:
-        F, nfev = step(sampler, grid)
-        return F, grid, nfev
     F = None
     nfev = 0
-    for a in range(0, N, FACTOR_BLOCK):
-        b = min(N, a + FACTOR_BLOCK)
-        Fb, k = step(sampler, grid[a:b + 1])
+    a, block = 0, min(N, FACTOR_MIN_BLOCK)
+    while a < N:
+        b = min(N, a + block)
+        Fb, k = step(sampler, grid[a:b + 1], scale)
         nfev += k
         if F is None:
+            if b == N:
+                return Fb, grid, nfev
             F = np.empty(Fb.shape[:-3] + (N,) + Fb.shape[-2:], dtype=Fb.dtype)
+            # later blocks hold about FACTOR_MATRICES matrices, whatever the batch size
+            systems = int(np.prod(Fb.shape[:-3], dtype=np.int64))
+            block = int(min(FACTOR_BLOCK, max(FACTOR_MIN_BLOCK, FACTOR_MATRICES // systems)))
         F[..., a:b, :, :] = Fb
+        a = b
     return F, grid, nfev
 
 
@@ -729,7 +850,7 @@ def _deflation_chunks(n: int, lam: np.ndarray, trace_int: float, chunks: int, N:
     if not (np.isfinite(trace_int) and rho > 0):
         return min(chunks, N)
     log_spread = max(0.0, n * math.log(rho) - trace_int)
-    need = int(math.ceil(log_spread / math.log(1e4))) + 1
+    need = _pow2(int(math.ceil(log_spread / math.log(1e4))) + 1)  # shared across a batch
     return int(max(2, min(need, chunks, N)))
 
 
@@ -742,10 +863,6 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
     meth = METHODS[method]
     nfev = 0
 
-    def compute(N):
-        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0)
-        return F, grid, _ordered_product(F), k
-
     if steps is None:
         probe = sampler(t0 + T * np.arange(64) / 64)
         nfev += 64
@@ -753,7 +870,15 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
         max_steps = min(max_steps, _memory_steps(n, P))
         N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
     else:
+        probe = sampler(t0 + T * np.arange(16) / 16)
+        nfev += 16
         N1 = steps
+    scale = _balance(probe)
+
+    def compute(N):
+        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale)
+        return F, grid, _ordered_product(F), k
+
     F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
                                                fixed=steps is not None, refine=refine)
     return F, grid, Q, change, est, nfev + k
@@ -761,28 +886,62 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
 
 def _spectrum(F, Q, schur, chunks, trace_int=math.nan):
     """Multipliers (sorted) and eigenvectors of Q, using periodic Schur when asked or needed."""
-    if not np.all(np.isfinite(Q)):  # overflow: reported through status, never raised
-        n = Q.shape[-1]
-        return np.full(n, np.inf + 0j), np.eye(n, dtype=complex), False
-    lam, V = scipy.linalg.eig(Q)
-    used = False
-    mags = np.abs(lam)
-    rho = mags.max() if mags.size else 0.0
-    spread = (mags.min() / rho) if rho > 0 else 1.0
-    if schur == "slycot":
-        W = _periodic_schur_eigvals(_chunk_products(F, chunks))
-        lam, V, used = W, V[:, _match(W, lam)], True
-    elif schur is True or (schur == "auto" and spread < SPREAD and Q.shape[0] > 1):
-        groups = _deflation_chunks(Q.shape[0], lam, trace_int, chunks, F.shape[-3])
+    lam, V, used = _spectra(F[None], Q[None], schur, chunks, np.array([trace_int], float))
+    return lam[0], V[0], bool(used[0])
+
+
+def _spectra(F, Q, schur, chunks, trace_int):
+    """:func:`_spectrum` for a batch: ``F (P, N, n, n)``, ``Q (P, n, n)``, ``trace_int (P,)``.
+
+    Returns ``lam (P, n)``, ``V (P, n, n)`` (columns in the order of ``lam``) and ``used
+    (P,)``. The products whose multipliers spread (or all, with ``schur=True``) are treated
+    together, grouped by the number of factor groups each needs; every product's result is
+    the same in any batch.
+    """
+    P, n = Q.shape[0], Q.shape[-1]
+    lam = np.full((P, n), np.inf + 0j)
+    V = np.broadcast_to(np.eye(n, dtype=complex), (P, n, n)).copy()
+    used = np.zeros(P, dtype=bool)
+    finite = np.all(np.isfinite(Q), axis=(-2, -1))  # overflow: reported through status
+    if finite.any():
+        ok = np.nonzero(finite)[0]
         try:
-            W = _deflated_eigvals(_chunk_products(F, groups))
-        except (ValueError, np.linalg.LinAlgError):  # overflow inside: keep eig's values
-            W = lam  # the Liouville check then reports the inaccuracy
-        if not np.all(np.isfinite(W)):
-            W = lam
-        lam, V, used = W, V[:, _match(W, lam)], True
-    order = _sort_order(lam)
-    return lam[order], V[:, order], used
+            lam[ok], V[ok] = np.linalg.eig(Q[ok])
+        except np.linalg.LinAlgError:  # one that does not converge: the others still do
+            for p in ok:
+                try:
+                    lam[p], V[p] = np.linalg.eig(Q[p])
+                except np.linalg.LinAlgError:
+                    finite[p] = False
+    want = np.zeros(P, dtype=bool)
+    if schur is True:
+        want = finite.copy()
+    elif schur == "auto" and n > 1:
+        mags = np.abs(lam)
+        rho = mags.max(axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            want = finite & (rho > 0) & (mags.min(axis=-1) < SPREAD * rho)
+    if schur == "slycot":
+        for p in np.nonzero(finite)[0]:
+            W = _periodic_schur_eigvals(_chunk_products(F[p], chunks))
+            lam[p], V[p], used[p] = W, V[p][:, _match(W, lam[p])], True
+    elif want.any():
+        buckets: dict[int, list[int]] = {}
+        for p in np.nonzero(want)[0]:
+            g = _deflation_chunks(n, lam[p], float(trace_int[p]), chunks, F.shape[-3])
+            buckets.setdefault(g, []).append(int(p))
+        for g, ps in buckets.items():
+            try:
+                W = _deflated_eigvals_batch(_chunk_products(F[ps], g))
+            except (ValueError, np.linalg.LinAlgError):  # overflow inside: keep eig's values
+                W = lam[ps]  # the Liouville check then reports the inaccuracy
+            for i, p in enumerate(ps):
+                w = W[i] if np.all(np.isfinite(W[i])) else lam[p]
+                lam[p], V[p], used[p] = w, V[p][:, _match(w, lam[p])], True
+    for p in range(P):
+        order = _sort_order(lam[p])
+        lam[p], V[p] = lam[p][order], V[p][:, order]
+    return lam, V, used
 
 
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")
@@ -1048,9 +1207,7 @@ def floquet_batch(
     tr = np.trace(sampler(tq), axis1=-2, axis2=-1).reshape(P, a.size, xg.size)
     trace_int = np.einsum("pkj,j,k->p", tr.real, wg, 0.5 * (b - a))
     nfev += tq.size
-    spectra = [_spectrum(F[p], Q[p], schur, chunks, trace_int[p]) for p in range(P)]
-    lam = np.array([s[0] for s in spectra])
-    V = np.array([s[1] for s in spectra])
+    lam, V, used = _spectra(F, Q, schur, chunks, trace_int)
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / T
     if resolve:
@@ -1063,7 +1220,7 @@ def floquet_batch(
     rtol_check = max(CHECK_TOL, 10 * rtol)
     for p in range(P):
         out.append(_finish(system=None, method=method, period=T, t0=t0, F=None, grid=grid,
-                           Q=Q[p], lam=lam[p], V=V[p], used=spectra[p][2],
+                           Q=Q[p], lam=lam[p], V=V[p], used=bool(used[p]),
                            trace_int=trace_int[p], change=_opt(change[p]),
                            estimate=_opt(est[p]), nfev=nfev,
                            elapsed=elapsed, rtol_check=rtol_check, keep_factors=False,

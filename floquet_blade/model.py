@@ -90,21 +90,24 @@ class _Assembler:
         psi = np.asarray(psi, dtype=float).ravel()
         key = psi.tobytes()
         if self._last is not None and self._last[0] == key:
-            return self._last[1].copy()
+            return self._last[1]
         n, Om = self.n, self.omega
         out = np.zeros((len(self.cases), psi.size, 2 * n, 2 * n))
         out[:, :, :n, n:] = np.eye(n)
+        # [K / Om^2, C / Om] side by side: one product with M^-1 gives the lower block row
+        scale = np.concatenate([np.full(n, -1.0 / Om ** 2), np.full(n, -1.0 / Om)])
+        KC0 = np.concatenate([self.Ks, self.Cs], axis=-1) * scale
         for idx, model, pw, Minv in self.groups:
             Cp, Kp = model.periodic_poly(self.mu, psi)  # (3, m, n, n): powers of x_ea
+            KCp = np.concatenate([Kp, Cp], axis=-1) * scale        # (3, m, n, 2n)
             # elementwise (not a BLAS product): each point's matrices are then bitwise the
             # same whatever batch it is computed in
             w = pw[:, :, None, None, None]
-            C = self.Cs + w[:, 0] * Cp[0] + w[:, 1] * Cp[1] + w[:, 2] * Cp[2]
-            K = self.Ks + w[:, 0] * Kp[0] + w[:, 1] * Kp[1] + w[:, 2] * Kp[2]
-            out[idx, :, n:, :n] = (Minv[:, None] @ K) * (-1.0 / Om ** 2)
-            out[idx, :, n:, n:] = (Minv[:, None] @ C) * (-1.0 / Om)
+            KC = KC0 + w[:, 0] * KCp[0] + w[:, 1] * KCp[1] + w[:, 2] * KCp[2]
+            out[idx, :, n:, :] = Minv[:, None] @ KC
+        out.setflags(write=False)  # shared with the cache: read-only, never copied
         self._last = (key, out)
-        return out.copy()
+        return out
 
 
 def build_system(case: Case, mu: float | None = None, kappa: float | None = None, *,
