@@ -7,8 +7,9 @@ Measures, in the same run:
    method="scipy")`` (``scipy.integrate.solve_ivp``, DOP853, the engine's reference
    tolerances), timed on a sample of points spread over the grid and extrapolated to the
    grid; the sample's spectral radii are compared with the map's;
-3. the same map on a Dask ``LocalCluster`` of 1, 2, ... worker processes (one thread each),
-   after a warm-up so that workers have imported the library.
+3. the same map on threads and on local processes of this machine (the ``map`` command's
+   default), and on a Dask ``LocalCluster`` of 1, 2, ... worker processes (one thread
+   each), after a warm-up so that workers have imported the library.
 
 Prints the times and the ratios: batched speed-up over the per-point scipy loop, and the
 Dask speed-up per worker count. Time numpy with ``OPENBLAS_CORETYPE`` and
@@ -127,6 +128,17 @@ def main(argv=None) -> int:
         same = np.array_equal(mt.spectral_radius, m.spectral_radius, equal_nan=True)
         print(f"in-process, {nthr} threads: {t_thr:8.2f} s  (same map: {same})")
         rows.append((f"in-process, {nthr} threads", t_thr, t_loop / t_thr))
+        # local processes (the `map` command's default): numpy's stacked matrix products
+        # hold the GIL, so processes, not threads, use both cores
+        fb.stability_map(case, executor="processes", workers=nthr, mu=mu[:nthr],
+                         kappa=kappa[:2], **opts)  # (pool start-up is part of the timing)
+        t = time.perf_counter()
+        mp = fb.stability_map(case, executor="processes", workers=nthr, mu=mu, kappa=kappa,
+                              **opts)
+        t_proc = time.perf_counter() - t
+        same = np.array_equal(mp.spectral_radius, m.spectral_radius, equal_nan=True)
+        print(f"{nthr} local processes: {t_proc:8.2f} s  (same map: {same})")
+        rows.append((f"{nthr} local processes (`map` default)", t_proc, t_loop / t_proc))
     workers = [int(w) for w in args.workers.split(",") if int(w) > 0]
     dask_times = {}
     if workers:
@@ -155,7 +167,8 @@ def main(argv=None) -> int:
             print(f"Dask speed-up {min(dask_times)} -> {w} workers: {base / tt:.2f}x "
                   f"(ideal {w / min(dask_times):.0f}x)")
     print(f"ratio batched / per-point scipy loop: {t_loop / t_map:.0f}x (goal >= 50x); "
-          f"in-process {t_map:.1f} s (goal < 20 s)")
+          f"fastest run {min(r[1] for r in rows):.1f} s, one process on one core "
+          f"{t_map:.1f} s (goal < 20 s)")
     return 0
 
 

@@ -680,6 +680,9 @@ def _resolve(F, grid, V, s0, period, samples=None):
 RESOLVE_SAMPLES = 128
 
 
+#: ``resolve=LEAST_STABLE`` (floquet_batch): resolve only the least-stable mode (maps)
+LEAST_STABLE = "least-stable"
+
 RULE = ("dominant harmonic: Im s shifted by 2 pi j / T so that the periodic part of the "
         "Floquet mode has its largest harmonic at zero frequency")
 
@@ -946,14 +949,15 @@ def _spectra(F, Q, schur, chunks, trace_int):
 
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
-            estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None):
+            estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None,
+            rule=None):
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / period
     n = Q.shape[0]
     finite = bool(np.all(np.isfinite(lam)))
     ms = None
     if resolved is not None and finite:
-        (s, ms), rule = resolved, RULE
+        (s, ms), rule = resolved, rule or RULE
     elif resolve and F is not None and finite:
         s, ms = _resolve(F, grid, V, s0, period)
         rule = RULE
@@ -1149,6 +1153,9 @@ def floquet_batch(
     method, steps, edges, schur, t0, **options
         As for :func:`floquet` (``method="scipy"`` is not batched). The step count is common
         to the batch; with ``steps=None`` it is refined until every system meets ``rtol``.
+        ``resolve="least-stable"`` resolves the imaginary part of the two largest
+        multipliers' exponents only (what a stability map keeps; the others stay
+        principal, and ``exponent_rule`` says so).
 
     Returns
     -------
@@ -1181,7 +1188,9 @@ def floquet_batch(
     max_steps = _check_steps(options.get("max_steps", MAX_STEPS))
     refine = bool(options.get("refine", True))
     chunks = int(options.get("chunks", DEFAULT_CHUNKS))
-    resolve = bool(options.get("resolve", True))
+    resolve = options.get("resolve", True)
+    if resolve != LEAST_STABLE:
+        resolve = bool(resolve)
     helper = PeriodicSystem(lambda t: np.zeros((n, n)), T, check=False)
     all_edges = (0.0,) + helper._clean_edges(edges)
 
@@ -1210,7 +1219,19 @@ def floquet_batch(
     lam, V, used = _spectra(F, Q, schur, chunks, trace_int)
     with np.errstate(divide="ignore", invalid="ignore"):
         s0 = np.log(lam.astype(complex)) / T
-    if resolve:
+    rule = None
+    if resolve == LEAST_STABLE:
+        # the two largest multipliers (the least-stable mode and, for a complex pair, its
+        # conjugate) are resolved; the others keep the principal logarithm
+        k = min(2, n)
+        with np.errstate(all="ignore"):
+            s_top, ms_top = _resolve(F, grid, V[..., :k], s0[..., :k], T)
+        s_res = s0.copy()
+        s_res[..., :k] = s_top
+        ms_all = np.full(s0.shape + (n,), np.nan)
+        ms_all[..., :k, :] = ms_top
+        rule = RULE + f"; applied to the {k} largest multipliers only, the others principal"
+    elif resolve:
         with np.errstate(all="ignore"):
             s_res, ms_all = _resolve(F, grid, V, s0, T)
     else:
@@ -1225,5 +1246,5 @@ def floquet_batch(
                            estimate=_opt(est[p]), nfev=nfev,
                            elapsed=elapsed, rtol_check=rtol_check, keep_factors=False,
                            resolve=False,
-                           resolved=(s_res[p], ms_all[p]) if resolve else None))
+                           resolved=(s_res[p], ms_all[p]) if resolve else None, rule=rule))
     return out

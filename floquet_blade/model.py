@@ -285,9 +285,10 @@ def build_batch(case: Case, points: Sequence[Mapping[str, Any]], *, steps: int |
         # the elastic axis is aerodynamic data: blade.x_ea does not change the structure
         return dataclasses.replace(c.blade, x_ea=None) if t == "blade" else getattr(c, t)
 
+    first_parts = {t: part(first, t) for t in _STRUCTURAL_TABLES}
     for k, c in enumerate(cases[1:], start=1):
         for t in _STRUCTURAL_TABLES:
-            if part(c, t) != part(first, t):
+            if getattr(c, t) is not getattr(first, t) and part(c, t) != first_parts[t]:
                 raise InputError(f"points[{k}]", dict(points[k]),
                                  f"every point must share the structure: [{t}] differs from "
                                  f"points[0]; group points by structure (see sweep.py)")

@@ -195,6 +195,8 @@ class _Spec:
             kw["method"] = self.method
         if self.rtol is not None:
             kw["rtol"] = self.rtol
+        # a map keeps the least-stable mode's frequency only: resolve just that mode
+        kw["resolve"] = "least-stable"
         kw.update(dict(self.floquet_options))
         if self.steps is not None:
             kw["steps"] = self.steps

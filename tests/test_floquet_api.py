@@ -165,3 +165,29 @@ def test_unflagged_jump_is_accurate_or_flagged():
     res = fb.floquet(fb.PeriodicSystem(f, T, check=False, edges=[tau]), method="magnus6", t0=0.5, warn=False)
     err = np.linalg.norm(res.monodromy - Q) / np.linalg.norm(Q)
     assert res.status == 1 or err <= 10 * res.error_estimate
+
+
+def test_least_stable_resolution_matches_the_full_rule_on_the_top_pair():
+    # constant A with exponents known exactly: -0.05 +- 3.3i (aliased by the principal
+    # logarithm for T = 2 pi) and -0.5 +- 1.7i; "least-stable" resolves the pair with the
+    # largest multipliers exactly as the full dominant-harmonic rule does and leaves the
+    # others principal (|Im| <= pi / T), saying so in the exponent rule
+    def block(sigma, w):
+        return np.array([[sigma, w], [-w, sigma]])
+
+    A0 = sl.block_diag(block(-0.05, 3.3), block(-0.5, 1.7))
+    T = 2 * np.pi
+    A_batch = lambda t: np.broadcast_to(A0, (2, t.size, 4, 4)).copy()
+    full = fb.floquet_batch(A_batch, T, n=4, steps=64)
+    top = fb.floquet_batch(A_batch, T, n=4, steps=64, resolve="least-stable")
+    for f, r in zip(full, top):
+        np.testing.assert_allclose(np.sort_complex(f.exponents[:2]), [-0.05 - 3.3j, -0.05 + 3.3j],
+                                   atol=1e-9)
+        np.testing.assert_allclose(np.sort_complex(r.exponents[:2]), [-0.05 - 3.3j, -0.05 + 3.3j],
+                                   atol=1e-9)
+        np.testing.assert_allclose(np.sort_complex(f.exponents[2:]), [-0.5 - 1.7j, -0.5 + 1.7j],
+                                   atol=1e-9)
+        assert np.all(np.abs(r.exponents[2:].imag) <= 0.5 + 1e-12)  # principal: 0.3/rev alias
+        np.testing.assert_allclose(np.abs(r.exponents[2:].imag), 0.3, atol=1e-9)
+        assert "2 largest multipliers only" in r.exponent_rule
+        assert np.all(np.isnan(r.mode_mean_square[2:])) and np.isfinite(r.mode_mean_square[:2]).all()

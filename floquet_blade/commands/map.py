@@ -76,9 +76,10 @@ def register(subparsers) -> argparse.ArgumentParser:
                     help="run on Dask: a local cluster, or the scheduler at ADDRESS "
                          "(start one with `dask scheduler` and `dask worker ADDRESS`)")
     ex.add_argument("--processes", type=int, metavar="N", default=None,
-                    help="run on N local processes")
+                    help="run on N local processes (the default: one per CPU)")
     ex.add_argument("--threads", type=int, metavar="N", default=None,
-                    help="threads of this process (default: the CPU count; 1: serial)")
+                    help="run in this process on N threads (1: serial, one batch after the "
+                         "other)")
     p.add_argument("--workers", type=int, metavar="N", default=None,
                    help="workers of the local Dask cluster (default: CPU count)")
     p.add_argument("--out", default="floquet-blade-out", metavar="DIR",
@@ -183,9 +184,12 @@ def run(args: argparse.Namespace) -> int:
         executor = args.dask
     elif args.processes is not None:
         executor, workers = "processes", args.processes
-    else:  # in this process, on every core (--threads 1: one batch after the other)
-        threads = args.threads if args.threads is not None else (os.cpu_count() or 1)
-        executor, workers = ("threads", threads) if threads > 1 else (None, None)
+    elif args.threads is not None:  # in this process (--threads 1: one batch after the other)
+        executor, workers = ("threads", args.threads) if args.threads > 1 else (None, None)
+    else:  # every core, on local processes: numpy's small matrix products hold the GIL, so
+        # threads of one process gain only 1.2-1.5x on 2 cores, processes 1.9x (docs/maps.md)
+        ncpu = os.cpu_count() or 1
+        executor, workers = ("processes", ncpu) if ncpu > 1 else (None, None)
     shape = " x ".join(f"{len(v)} {k}" for k, v in axes.items())
     print(f"floquet-blade map: {case.name}: {shape} = {int(np.prod([len(v) for v in axes.values()]))} "
           f"points on {executor or 'this process'}", file=sys.stderr)

@@ -1,0 +1,498 @@
+"""The batched engine against independent truth: the balanced matrix exponential
+(``expm.expm_batch``), the balancing diagonal (``floquet._balance``), batched periodic
+deflation (``floquet._deflated_eigvals_batch``), and results that do not depend on how
+systems are batched or how steps are blocked (``floquet_batch``, ``monodromy_factors``)."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+import scipy.linalg as sl
+from scipy.optimize import linear_sum_assignment
+
+import floquet_blade as fb
+from floquet_blade.expm import expm_batch
+
+# the module itself: the package exports a *function* ``floquet`` that shadows the
+# submodule as an attribute (``import floquet_blade.floquet as fq`` and monkeypatching the
+# dotted string "floquet_blade.floquet.X" would both reach the function, not the module)
+fq = importlib.import_module("floquet_blade.floquet")
+
+def rel_fro(got, want):
+    """Relative Frobenius error over the last two axes."""
+    return np.linalg.norm(got - want, axis=(-2, -1)) / np.linalg.norm(want, axis=(-2, -1))
+
+
+def random_with_norm(rng, shape, norm):
+    """Random normal matrices scaled to the given 1-norm (the norm expm_batch scales by)."""
+    X = rng.normal(size=shape)
+    return X * (norm / np.abs(X).sum(axis=-2).max(axis=-1))[..., None, None]
+
+
+def match(got, want):
+    """``got`` reordered one-to-one to be closest to ``want`` (relative distance)."""
+    got, want = np.asarray(got), np.asarray(want)
+    cost = np.abs(want[:, None] - got[None, :]) / np.abs(want)[:, None]
+    r, c = linear_sum_assignment(cost)
+    return got[c[np.argsort(r)]]
+
+
+# ----------------------------------------------------------------------------------------
+# 1. expm_batch
+
+
+# ||X||_1 = 0.8 is the threshold: 0.79 needs no squaring, 0.81 one, 5 three. Larger norms
+# are checked against mpmath: scipy's expm is off by ~1e-13 already at norm 8 here.
+NORMS = [1e-3, 0.5, 0.79, 0.81, 3.0, 5.0]
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_expm_batch_matches_scipy(norm):
+    rng = np.random.default_rng(11)
+    X = random_with_norm(rng, (6, 5, 5), norm)
+    want = np.array([sl.expm(x) for x in X])
+    # both are backward stable; for ||X|| <= 5 both agree to a few eps, 1e-13 is ~500 eps
+    assert rel_fro(expm_batch(X), want).max() < 1e-13
+
+
+@pytest.mark.parametrize("norm", [8.0, 25.0, 60.0])
+def test_expm_batch_large_norm_against_high_precision(norm):
+    # at these norms scipy's expm itself drifts to ~1e-13 relative for random matrices
+    # (expm_batch stays near 1e-15), so the truth is mpmath at 40 digits
+    mp = pytest.importorskip("mpmath")
+    rng = np.random.default_rng(12)
+    X = random_with_norm(rng, (3, 5, 5), norm)
+    with mp.workdps(40):
+        want = np.array([np.array(mp.expm(mp.matrix(x.tolist())).tolist(), dtype=float)
+                         for x in X])
+    # squaring error ~ ||X|| eps: 60 * 2.2e-16 = 1.3e-14; tolerance 1e-13
+    assert rel_fro(expm_batch(X), want).max() < 1e-13
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_expm_batch_scale_undoes_a_power_of_two_imbalance(norm):
+    # X = D Z D^-1 with D = diag(2^k), k in [-10, 10] (entries spread by up to 2^40):
+    # exp(X) = D exp(Z) D^-1 exactly, and D^-1 E D is exact arithmetic (powers of two), so
+    # the error of expm_batch(X, scale=diag D) measured in Z's coordinates must be that of
+    # a well-scaled exponential.
+    rng = np.random.default_rng(13)
+    B, n = 6, 5
+    Z = random_with_norm(rng, (B, n, n), norm)
+    d = 2.0 ** rng.integers(-10, 11, size=(B, n))
+    d[:, 0], d[:, 1] = 2.0 ** -10, 2.0 ** 10  # the full range in every matrix
+    ratio = d[:, None, :] / d[:, :, None]  # (D^-1 Z D)_ij = Z_ij d_j / d_i
+    X = Z / ratio  # = D Z D^-1, exact
+    want = np.array([sl.expm(z) for z in Z])
+    E = expm_batch(X, scale=d)
+    assert rel_fro(E * ratio, want).max() < 1e-13  # same tolerance as the unscaled test
+    # one scale per matrix or one for all: the same numbers
+    E0 = expm_batch(X[:1], scale=d[0])
+    assert np.array_equal(E0, E[:1])
+    # only the ratios d_j / d_i matter, and 2^k d has exactly the same ratios
+    assert np.array_equal(expm_batch(X, scale=d * 2.0 ** 7), E)
+
+
+def test_expm_batch_unit_scale_and_batch_independence():
+    rng = np.random.default_rng(14)
+    # norms spread so that the members need 0 to 6 squarings
+    X = np.concatenate([random_with_norm(rng, (1, 4, 4), v)
+                        for v in (0.1, 0.7, 1.0, 5.0, 40.0)])
+    E = expm_batch(X)
+    assert np.array_equal(expm_batch(X, scale=np.ones(4)), E)
+    for i in range(len(X)):  # each member alone: bitwise the same as in the batch
+        assert np.array_equal(expm_batch(X[i]), E[i])
+        assert np.array_equal(expm_batch(X[i:i + 1]), E[i:i + 1])
+    # leading axes are kept
+    assert expm_batch(X.reshape(5, 1, 4, 4)).shape == (5, 1, 4, 4)
+
+
+# blade state [q, dq/dpsi] of uncoupled modes q_i'' + c_i q_i' + k_i q_i = 0
+K_BLADE = np.array([1.0, 40.0, 150.0, 600.0])
+C_BLADE = np.array([0.02, 0.1, 0.3, 1.0])
+
+
+def blade_matrix(k=K_BLADE, c=C_BLADE):
+    m = k.size
+    A = np.zeros((2 * m, 2 * m))
+    A[:m, m:] = np.eye(m)
+    A[m:, :m] = -np.diag(k)
+    A[m:, m:] = -np.diag(c)
+    return A
+
+
+def blade_exp(h, k=K_BLADE, c=C_BLADE):
+    """exp(h A) in closed form: per mode the underdamped oscillator's transition matrix."""
+    m = k.size
+    E = np.zeros((2 * m, 2 * m))
+    for i in range(m):
+        w = np.sqrt(k[i] - c[i] ** 2 / 4)
+        g = np.exp(-c[i] * h / 2)
+        cs, sn = np.cos(w * h), np.sin(w * h)
+        E[i, i] = g * (cs + c[i] / (2 * w) * sn)
+        E[i, m + i] = g * sn / w
+        E[m + i, i] = -g * k[i] * sn / w
+        E[m + i, m + i] = g * (cs - c[i] / (2 * w) * sn)
+    return E
+
+
+@pytest.mark.parametrize("h", [0.02, 0.05, 0.2])
+def test_expm_batch_balanced_blade_state_is_accurate(h):
+    A = blade_matrix()
+    X = h * A
+    assert np.abs(X).sum(axis=0).max() >= 12  # unscaled: 600 h, 4 to 8 squarings
+    d = fq._balance(A[None])  # (1, n): the engine's own balancing
+    assert np.abs(X * d[0][None, :] / d[0][:, None]).sum(axis=0).max() < 0.2 * 600 * h
+    want = blade_exp(h)
+    nz = want != 0
+    E = expm_batch(X, scale=d[0])
+    # every entry to ~10 eps of itself (entries span 1e-3 .. 1e2); the closed form has a
+    # few eps of its own. Zeros of the structure stay exactly zero.
+    assert np.max(np.abs(E - want)[nz] / np.abs(want[nz])) < 2e-14
+    assert np.all(E[~nz] == 0)
+    assert rel_fro(E, sl.expm(X)) < 1e-13
+    # in a batch of steps, with the (..., 1, n) shape _balance gives for a system
+    Xs = np.stack([X, 0.5 * X, 0.25 * X])[None]  # (1, 3, n, n)
+    Es = expm_batch(Xs, scale=fq._balance(A[None, None]))
+    for j, hj in enumerate((h, h / 2, h / 4)):
+        w = blade_exp(hj)
+        assert np.max(np.abs(Es[0, j] - w)[nz] / np.abs(w[nz])) < 2e-14
+
+
+# ----------------------------------------------------------------------------------------
+# 2. _balance
+
+
+def is_power_of_two(x):
+    mant, _ = np.frexp(x)
+    return np.all(x > 0) & np.all(mant == 0.5)
+
+
+def test_balance_powers_of_two_and_shape():
+    rng = np.random.default_rng(21)
+    P, m, n = 3, 7, 6
+    sample = rng.normal(size=(P, m, n, n)) * 2.0 ** rng.integers(-12, 12, size=(P, 1, n, 1))
+    d = fq._balance(sample)
+    assert d.shape == (P, 1, n)
+    assert is_power_of_two(d)
+    # each system is balanced on its own: the same diagonal alone as in the batch
+    for p in range(P):
+        assert np.array_equal(fq._balance(sample[p:p + 1]), d[p:p + 1])
+    # a single system (m, n, n) gives (1, n)
+    assert fq._balance(sample[0]).shape == (1, n)
+
+
+def test_balance_undoes_a_known_imbalance():
+    # M = D0 Z D0^-1 with Z > 0 of order one and D0 = diag(2^k), k in [-12, 12]: the
+    # balancing diagonal must be D0 up to a common factor, within LAPACK's radix-2
+    # steps and its 0.95 stopping rule (a factor of 4 overall); the imbalance was 2^24.
+    rng = np.random.default_rng(22)
+    P, m, n = 8, 3, 6
+    D0 = 2.0 ** rng.integers(-12, 13, size=(P, n))
+    Z = np.abs(rng.normal(size=(P, m, n, n))) + 0.5
+    sample = D0[:, None, :, None] * Z / D0[:, None, None, :]
+    r = fq._balance(sample)[:, 0, :] / D0
+    assert np.all(r.max(axis=-1) / r.min(axis=-1) <= 4)
+
+
+def test_balance_blade_scales_q_by_its_frequency():
+    m = K_BLADE.size
+    d = fq._balance(np.stack([blade_matrix(), 0.5 * blade_matrix()]))  # (1, 2m)
+    assert d.shape == (1, 2 * m)
+    assert is_power_of_two(d)
+    # D^-1 A D has the blocks (d_v/d_q) and k (d_q/d_v): balanced when d_v/d_q = sqrt(k);
+    # LAPACK balances in powers of two, so within a factor of 2
+    ratio = d[0, m:] / d[0, :m]
+    w = np.sqrt(K_BLADE)
+    assert np.all(ratio >= w / 2) and np.all(ratio <= 2 * w)
+
+
+def test_balance_zero_and_nonfinite_samples():
+    n = 4
+    zero = np.zeros((2, 5, n, n))
+    d = fq._balance(zero)
+    assert d.shape == (2, 1, n) and np.all(d == 1.0)
+    # a zero system beside a non-trivial one: ones for it, the other balanced alone
+    mixed = np.stack([np.zeros((5, 2 * n, 2 * n)), np.broadcast_to(blade_matrix(), (5, 8, 8))])
+    dm = fq._balance(mixed)
+    assert np.all(dm[0] == 1.0)
+    assert np.array_equal(dm[1], fq._balance(mixed[1]))
+    assert not np.all(dm[1] == 1.0)
+    for bad in (np.nan, np.inf, -np.inf):
+        s = np.ones((2, 5, n, n))
+        s[1, 3, 2, 1] = bad
+        assert fq._balance(s) is None
+
+
+# ----------------------------------------------------------------------------------------
+# 3. _deflated_eigvals_batch
+
+
+def cyclic_factors(rng, blocks, N):
+    """Factors ``F_j = U_{j+1} B U_j^T`` (random orthogonal ``U_j``, ``U_N = U_0``), so that
+    ``F_{N-1} ... F_0 = U_0 B^N U_0^T``. ``blocks``: per-factor diagonal entries (real) or
+    ``(r, theta)`` pairs (a 2x2 block ``r R(theta)``, multipliers ``r^N exp(+-i N theta)``).
+    Returns the factors and the exact multipliers."""
+    mats, exact = [], []
+    for b in blocks:
+        if isinstance(b, tuple):
+            r, th = b
+            mats.append(r * np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]]))
+            exact += [r ** N * np.exp(1j * N * th), r ** N * np.exp(-1j * N * th)]
+        else:
+            mats.append(np.array([[b]]))
+            exact.append(b ** N + 0j)
+    Bm = sl.block_diag(*mats)
+    n = Bm.shape[0]
+    U = [np.linalg.qr(rng.normal(size=(n, n)))[0] for _ in range(N)]
+    U.append(U[0])
+    F = np.array([U[j + 1] @ Bm @ U[j].T for j in range(N)])
+    return F, np.array(exact)
+
+
+def assert_multipliers(got, exact, rtol):
+    got = match(got, exact)
+    err = np.abs(got - exact) / np.abs(exact)  # relative to each multiplier's own size
+    assert err.max() < rtol, (got, exact, err)
+
+
+def test_deflated_eigvals_spread_over_74_orders():
+    # d = (0.01, 1, 2) per factor over 32 factors: multipliers 1e-64, 1, 2^32. eig of the
+    # product alone gets 1e-64 wrong by ~70 orders.
+    rng = np.random.default_rng(31)
+    Fs, exact = zip(*[cyclic_factors(rng, [0.01, 1.0, 2.0], 32) for _ in range(3)])
+    F = np.stack(Fs)
+    W = fq._deflated_eigvals_batch(F)
+    assert W.shape == (3, 3)
+    for b in range(3):
+        # factor round-off eps * 200 (the per-factor spread) over 32 factors: ~1e-12
+        assert_multipliers(W[b], exact[b], 1e-8)
+        assert np.array_equal(W[b], fq._deflated_eigvals(F[b]))
+    # the premise: the plain product's eigenvalues miss the smallest multiplier
+    lam = np.linalg.eigvals(fq._ordered_product(F[0]))
+    assert np.min(np.abs(match(lam, exact[0]) - exact[0]) / np.abs(exact[0])) < 1e-8
+    assert np.max(np.abs(match(lam, exact[0]) - exact[0]) / np.abs(exact[0])) > 1e-3
+
+
+N_MIX = 64
+
+
+def per_factor(total_exponents):
+    """Per-factor magnitudes whose N_MIX-th powers are 10^e."""
+    return [10.0 ** (e / N_MIX) for e in total_exponents]
+
+
+def mixed_batch():
+    """Products needing different treatment (n = 4, 64 factors each)."""
+    rng = np.random.default_rng(32)
+    cases = {
+        # spread 1e-3 > SPREAD: eig of the product is used as is
+        "no spread": [(1.0, 0.3)] + per_factor([-1.0, -3.0]),
+        # 1, 1, 1e-30, 3e-31: the two-sided path (both ends within reach 1e-7)
+        "two-sided": [(1.0, 0.2)] + per_factor([-30.0, -30.5]),
+        # 1e40 | 1, 0.1 | 1e-40: a middle gap, periodic deflation with one dominant
+        # multiplier, 32 factor groups
+        "deflation k=1": per_factor([40.0, 0.0, -1.0, -40.0]),
+        # 1e20, 1e19 | 1 | 1e-20: two dominant, 16 groups
+        "deflation k=2": per_factor([20.0, 19.0, 0.0, -20.0]),
+        # a complex pair in the middle of the gap: 1e35 | |1| (pair) | 1e-45
+        "deflation pair": per_factor([35.0]) + [(1.0, 0.7)] + per_factor([-45.0]),
+        # 1e10 | 1, 0.3 | 1e-10: 8 groups alone (16 if sized by the batch's largest rho)
+        "deflation G=8": per_factor([10.0, 0.0, -0.5, -10.0]),
+    }
+    out = {name: cyclic_factors(rng, blocks, N_MIX) for name, blocks in cases.items()}
+    return list(out), np.stack([f for f, _ in out.values()]), [e for _, e in out.values()]
+
+
+def test_deflated_eigvals_mixed_batch_accuracy_and_independence(monkeypatch):
+    names, F, exact = mixed_batch()
+    # record which products the two-sided path accepted / handed on to deflation
+    calls = []
+    real_pick = fq._pick_two_sided
+
+    def spy(lam, small, reach):
+        vals, sm = real_pick(lam, small, reach)
+        calls.append((np.sort(np.abs(lam))[::-1].copy(), vals is not None))
+        return vals, sm
+
+    monkeypatch.setattr(fq, "_pick_two_sided", spy)
+    W = fq._deflated_eigvals_batch(F)
+    monkeypatch.undo()
+    for b, name in enumerate(names):
+        # per-factor spread at most 10^(80/64) = 18 -> round-off ~ 64 * 18 eps ~ 3e-13
+        assert_multipliers(W[b], exact[b], 1e-8)
+    # premises: the paths named above are taken (top-level calls come first, in order)
+    top = calls[:5]
+    assert [ok for _, ok in top] == [True, False, False, False, False]
+    assert len(calls) > 5  # the deflated tails go through the two-sided path again
+    # batch independence: alone, in reverse order, and in a partial batch, bitwise equal
+    for b in range(len(names)):
+        assert np.array_equal(fq._deflated_eigvals(F[b]), W[b]), names[b]
+    Wr = fq._deflated_eigvals_batch(F[::-1].copy())
+    assert np.array_equal(Wr[::-1], W)
+    sub = [5, 0, 2]
+    assert np.array_equal(fq._deflated_eigvals_batch(F[sub]), W[sub])
+    # duplicates in one bucket: each the same as alone
+    dup = fq._deflated_eigvals_batch(F[[2, 2, 3, 3]])
+    assert np.array_equal(dup, W[[2, 2, 3, 3]])
+
+
+def test_deflated_eigvals_singular_member_leaves_the_others_alone():
+    # a product with an exact zero multiplier (every factor singular): inverting the stack
+    # fails, the two-sided path falls back member by member; the others must not notice
+    names, F, exact = mixed_batch()
+    rng = np.random.default_rng(34)
+    Fs, ex = cyclic_factors(rng, per_factor([40.0, 0.0, -20.0]) + [0.0], N_MIX)
+    B = np.concatenate([F, Fs[None]])
+    with np.errstate(all="ignore"):  # the singular member's inverse side is inf / nan
+        W = fq._deflated_eigvals_batch(B)
+        alone = [fq._deflated_eigvals(B[b]) for b in range(len(B))]
+    for b in range(len(B)):
+        assert np.array_equal(W[b], alone[b])
+    for b in range(len(F)):
+        assert_multipliers(W[b], exact[b], 1e-8)
+    got = W[-1][np.argsort(-np.abs(W[-1]))]
+    assert_multipliers(got[:3], ex[:3], 1e-8)
+    # the zero multiplier: deflated off the others, not round-off of 1e40 (~1e24)
+    assert abs(got[3]) < 1e-30
+
+
+def test_deflated_eigvals_40_orders_either_side():
+    # the brief's three well separated magnitudes, n = 3: 1e-40, 1, 1e40
+    rng = np.random.default_rng(33)
+    F, exact = cyclic_factors(rng, per_factor([-40.0, 0.0, 40.0]), N_MIX)
+    W = fq._deflated_eigvals(F)
+    assert_multipliers(W, exact, 1e-8)
+    lam = np.linalg.eigvals(fq._ordered_product(F))
+    assert np.max(np.abs(match(lam, exact) - exact) / np.abs(exact)) > 1e-3  # needed
+
+
+# ----------------------------------------------------------------------------------------
+# 4. floquet_batch: batch composition, Liouville
+
+T = 2 * np.pi
+STEPS = 256
+# states [x, y, x', y']: x'' + c1 (1 + 0.5 cos t) x' + (1.3 + 0.4 cos t) x + mu cos t y = 0,
+#                        y'' + c2 y' + k2 y + mu cos t x = 0
+#                 c1     c2     k2    mu
+FAMILY = np.array([
+    [0.02, 0.2, 4.0, 0.3],     # no spread (all multipliers > 0.5)
+    [0.02, 3.5, 40.0, 0.3],    # y pair ~1.7e-5: two-sided
+    [0.02, 14.65, 40.3, 0.3],  # y overdamped: 1e-10, 1e-30 beside ~0.94: deflation
+    [0.0, 6.0, 50.0, 0.5],     # y pair ~6.5e-9: two-sided
+    [0.05, 12.0, 20.0, 0.3],   # 3.5e-6, 5e-28: deflation
+    [0.02, 1.0, 9.0, 0.2],     # no spread (y pair 0.043)
+    [0.02, 14.65, 40.3, 0.0],  # uncoupled: y multipliers exp(r T) known exactly
+    [0.02, 2.0, 400.0, 0.3],   # stiff y: balancing saves 3 squarings per step
+])
+UNCOUPLED = 6
+
+
+def family(par):
+    par = np.asarray(par, float)
+
+    def A(t):
+        t = np.asarray(t, float)
+        P = par.shape[0]
+        c1, c2, k2, mu = (par[:, i][:, None] for i in range(4))
+        ct = np.cos(t)[None, :]
+        out = np.zeros((P, t.size, 4, 4))
+        out[:, :, 0, 2] = 1.0
+        out[:, :, 1, 3] = 1.0
+        out[:, :, 2, 0] = -(1.3 + 0.4 * ct)
+        out[:, :, 2, 2] = -c1 * (1 + 0.5 * ct)
+        out[:, :, 2, 1] = -mu * ct
+        out[:, :, 3, 0] = -mu * ct
+        out[:, :, 3, 1] = -k2
+        out[:, :, 3, 3] = -c2
+        return out
+
+    return A
+
+
+def run(idx):
+    return fb.floquet_batch(family(FAMILY[list(idx)]), T, n=4, steps=STEPS)
+
+
+@pytest.fixture(scope="module")
+def family_results():
+    return run(range(len(FAMILY)))
+
+
+def test_floquet_batch_is_independent_of_batch_composition(family_results):
+    full = family_results
+    P = len(FAMILY)
+    # premises: both kinds of products are present
+    assert [r.used_schur for r in full] == [False, True, True, True, True, False, True, False]
+    compositions = [[2, 4], [4, 2], [0, 1, 2, 3, 4, 5], [6, 3, 7]] + [[p] for p in range(P)]
+    # 4 copies: 32 systems make the step blocks smaller (2048 // 32 = 64 steps, not 256)
+    tiled = list(range(P)) * 4
+    for idx in compositions + [tiled]:
+        part = run(idx)
+        for r, p in zip(part, idx):
+            assert np.array_equal(r.multipliers, full[p].multipliers), (idx, p)
+            assert r.spectral_radius == full[p].spectral_radius, (idx, p)
+            assert np.array_equal(r.monodromy, full[p].monodromy), (idx, p)
+
+
+def test_floquet_batch_multipliers_satisfy_liouville(family_results):
+    for par, r in zip(FAMILY, family_results):
+        c1, c2 = par[0], par[1]
+        trace_int = -(c1 + c2) * T  # the cos t term of the damping integrates to zero
+        logdet = np.sum(np.log(np.abs(r.multipliers)))
+        # Magnus keeps det exact (3-point Gauss is exact for the trace); what is tested is
+        # that each tiny multiplier is right relative to itself. 1e-9 relative in log.
+        assert abs(logdet - trace_int) <= 1e-9 * abs(trace_int), (par, logdet, trace_int)
+        assert r.status == 0
+
+
+def test_floquet_batch_uncoupled_small_multipliers_exact(family_results):
+    # mu = 0: the y mode has constant coefficients, its multipliers are exp(r T) with
+    # r the roots of r^2 + c2 r + k2 = 0 (here 1.0e-10 and 1.1e-30, below 0.94 from x)
+    c1, c2, k2, mu = FAMILY[UNCOUPLED]
+    assert mu == 0
+    disc = np.sqrt(c2 ** 2 / 4 - k2)
+    exact = np.exp(np.array([-c2 / 2 + disc, -c2 / 2 - disc]) * T)
+    got = np.sort(np.abs(family_results[UNCOUPLED].multipliers))[:2][::-1]
+    # constant A: each step factor is exp(h A) to round-off; 256 steps -> ~1e-13.
+    # Relative to each multiplier's own size (eig(Q) alone would miss 1e-30 entirely).
+    assert np.all(np.abs(got - exact) / exact < 1e-9), (got, exact)
+
+
+# ----------------------------------------------------------------------------------------
+# 5. step blocks do not change the factors
+
+
+def blade_family(P=20, seed=51):
+    rng = np.random.default_rng(seed)
+    par = np.column_stack([rng.uniform(0, 0.1, P), rng.uniform(0.5, 3, P),
+                           rng.uniform(20, 600, P), rng.uniform(0, 0.5, P)])
+    return family(par)
+
+
+@pytest.mark.parametrize("method", ["magnus6", "magnus4", "hsu", "rk4"])
+@pytest.mark.parametrize("edges", [(), (1.0, 4.5)])
+def test_monodromy_factors_do_not_depend_on_step_blocks(monkeypatch, method, edges):
+    sampler = blade_family()
+    scale = fq._balance(sampler(T * np.arange(16) / 16))
+    assert scale.shape == (20, 1, 4)
+    ref, grid, nfev = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
+    N = grid.size - 1
+    assert ref.shape == (20, N, 4, 4) and N >= 300
+    # default: 16 steps, then 2048 // 20 = 102 per block; 64 // 20 -> 16 per block
+    monkeypatch.setattr(fq, "FACTOR_MATRICES", 64)
+    F64, grid64, nfev64 = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
+    assert np.array_equal(grid64, grid) and nfev64 == nfev
+    assert np.array_equal(F64, ref)
+    # all steps in one call of the step map
+    monkeypatch.setattr(fq, "FACTOR_MIN_BLOCK", N)
+    F1, _, _ = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
+    assert np.array_equal(F1, ref)
+    # and one system alone gives its own factors, bitwise
+
+    def one(t):
+        return sampler(t)[7:8]
+
+    Fo, _, _ = fq.monodromy_factors(one, T, 300, method, edges, 0.0, scale[7:8])
+    assert np.array_equal(Fo[0], ref[7])
