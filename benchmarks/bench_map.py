@@ -142,11 +142,12 @@ def main(argv=None) -> int:
     workers = [int(w) for w in args.workers.split(",") if int(w) > 0]
     dask_times = {}
     if workers:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
+
+        from floquet_blade.sweep import local_cluster
 
         for w in workers:
-            with LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
-                              dashboard_address=None) as cluster, Client(cluster) as client:
+            with local_cluster(w) as cluster, Client(cluster) as client:
                 fb.stability_map(case, executor=client, mu=mu[:w], kappa=kappa[:2], **opts)
                 t = time.perf_counter()
                 md = fb.stability_map(case, executor=client, mu=mu, kappa=kappa, **opts)

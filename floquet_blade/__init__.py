@@ -72,6 +72,7 @@ _EXPORTS: dict[str, str] = {
     "MapResult": "sweep",
     "eccentricity_check": "sweep",
     "EccentricityCheck": "sweep",
+    "local_cluster": "sweep",
     # errors
     "FloquetBladeError": "errors",
     "InputError": "errors",

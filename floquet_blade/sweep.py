@@ -48,6 +48,7 @@ __all__ = [
     "eccentricity_check",
     "EccentricityCheck",
     "OPTION_NAMES",
+    "local_cluster",
 ]
 
 #: keyword arguments of :func:`stability_map` that are options, not sweep axes
@@ -479,8 +480,38 @@ def _integrate(rec, js: list[int], system: _System, spec: _Spec, nmax: int) -> N
             rec["status"][j] = "error"
 
 
+_ALLOCATOR_TUNED: bool | None = None
+
+
+def _tune_allocator() -> bool:
+    """Undo ``MALLOC_TRIM_THRESHOLD_`` / ``MALLOC_MMAP_THRESHOLD_`` in a process started
+    with them (Dask workers are, by default): glibc then maps and unmaps every temporary
+    array of a batch anew, which makes a map 1.5 times slower. Sets fixed thresholds large
+    enough for a batch's temporaries with ``mallopt``; once per process, glibc only.
+    Returns whether the thresholds were set.
+    """
+    global _ALLOCATOR_TUNED
+    if _ALLOCATOR_TUNED is not None:
+        return _ALLOCATOR_TUNED
+    _ALLOCATOR_TUNED = False
+    if not any(k in os.environ for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_")):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+        ok = libc.mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1
+        ok = libc.mallopt(M_TRIM_THRESHOLD, 128 << 20) == 1 and ok
+    except (OSError, AttributeError):  # not glibc: nothing to undo
+        return False
+    _ALLOCATOR_TUNED = bool(ok)
+    return _ALLOCATOR_TUNED
+
+
 def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndarray]:
     """Evaluate the points ``indices`` (flat grid indices) of a sweep; picklable."""
+    _tune_allocator()
     indices = np.asarray(indices, dtype=np.int64)
     P = indices.size
     rec = _empty_record(P, nmax)
@@ -627,13 +658,12 @@ def _make_executor(executor, workers: int | None, retries: int):
         return ex, 2 * n, lambda: ex.shutdown(wait=True, cancel_futures=True)
     if isinstance(executor, str) and (executor == "dask" or "://" in executor):
         try:
-            from dask.distributed import Client, LocalCluster
+            from dask.distributed import Client
         except ImportError:
             raise InputError("executor", executor,
                              "dask.distributed installed (pip install floquet_blade[dask])") from None
         if executor == "dask":
-            cluster = LocalCluster(n_workers=workers or ncpu, threads_per_worker=1,
-                                   processes=True, dashboard_address=None)
+            cluster = local_cluster(workers or ncpu)
             client = Client(cluster)
 
             def close():
@@ -661,6 +691,37 @@ def _make_executor(executor, workers: int | None, retries: int):
                      "None (in-process), 'threads', 'processes', 'dask', a scheduler address "
                      "'tcp://host:port', a dask.distributed.Client or a "
                      "concurrent.futures.Executor")
+
+
+#: Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which also turns off
+#: glibc's dynamic mmap threshold: every temporary array of a batch (about a megabyte) is
+#: then mapped and unmapped anew, and a map runs 1.5 times slower (docs/maps.md)
+DASK_WORKER_ENVIRON = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
+def local_cluster(n_workers: int | None = None, **kwargs: Any):
+    """A ``dask.distributed.LocalCluster`` set up for stability maps.
+
+    One thread per worker process, no dashboard, and the workers' C allocator left at
+    its defaults (see :data:`DASK_WORKER_ENVIRON`); ``kwargs`` go to ``LocalCluster``.
+
+    Examples
+    --------
+    >>> from dask.distributed import Client                     # doctest: +SKIP
+    >>> with local_cluster(2) as cluster, Client(cluster) as client:  # doctest: +SKIP
+    ...     m = fb.stability_map(case, executor=client, mu=..., kappa=...)
+    """
+    try:
+        import dask
+        from dask.distributed import LocalCluster
+    except ImportError:
+        raise InputError("executor", "dask",
+                         "dask.distributed installed (pip install floquet_blade[dask])") from None
+    opts = dict(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                processes=True, dashboard_address=None)
+    opts.update(kwargs)
+    with dask.config.set(DASK_WORKER_ENVIRON):
+        return LocalCluster(**opts)
 
 
 def _dask_executor(client, retries: int):

@@ -18,6 +18,9 @@ from __future__ import annotations
 import concurrent.futures as cf
 import json
 import math
+import os
+import subprocess
+import sys
 
 import matplotlib
 
@@ -471,3 +474,33 @@ def test_map_plot_frozen_contour_follows_a_equals_2q():
     assert verts.shape[0] > 3
     assert np.all(np.abs(verts[:, 0] - 2 * verts[:, 1]) <= (a[1] - a[0]) + 2 * (q[1] - q[0]))
     assert np.ptp(verts[:, 1]) > 0.5 * np.ptp(q)  # it crosses the map, not a corner
+
+
+def test_local_cluster_workers_keep_the_default_allocator(monkeypatch):
+    # Dask's nanny would start workers with MALLOC_TRIM_THRESHOLD_=65536, which turns off
+    # glibc's dynamic mmap threshold and makes a map 1.5x slower (docs/maps.md); an earlier
+    # cluster of this process has also left it in os.environ, where workers inherit it
+    distributed = pytest.importorskip("dask.distributed")
+    import dask
+
+    assert dask.config.get("distributed.nanny.pre-spawn-environ").get(
+        "MALLOC_TRIM_THRESHOLD_") is not None  # what the library has to undo
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    with fb.local_cluster(1) as cluster, distributed.Client(cluster) as client:
+        env = client.run(lambda: __import__("os").environ.get("MALLOC_TRIM_THRESHOLD_"))
+        nthreads = client.nthreads()
+    assert list(env.values()) == [None]
+    assert list(nthreads.values()) == [1]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+@pytest.mark.parametrize("env, tuned", [({"MALLOC_TRIM_THRESHOLD_": "65536"}, True), ({}, False)])
+def test_batches_undo_an_allocator_threshold_from_the_environment(env, tuned):
+    # any worker started with the variable (a `dask worker` of someone else's cluster too)
+    code = ("import floquet_blade.sweep as s; first = s._tune_allocator(); "
+            "print(first, s._tune_allocator())")
+    clean = {k: v for k, v in os.environ.items()
+             if k not in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_")}
+    out = subprocess.run([sys.executable, "-c", code], env={**clean, **env}, check=True,
+                         capture_output=True, text=True).stdout.split()
+    assert out == [str(tuned), str(tuned)]
