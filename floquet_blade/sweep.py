@@ -707,9 +707,12 @@ def local_cluster(n_workers: int | None = None, **kwargs: Any):
 
     Examples
     --------
-    >>> from dask.distributed import Client                     # doctest: +SKIP
-    >>> with local_cluster(2) as cluster, Client(cluster) as client:  # doctest: +SKIP
-    ...     m = fb.stability_map(case, executor=client, mu=..., kappa=...)
+    Pass its client as the ``executor`` of :func:`stability_map`:
+
+    >>> from dask.distributed import Client
+    >>> with local_cluster(1) as cluster, Client(cluster) as client:
+    ...     list(client.nthreads().values())
+    [1]
     """
     try:
         import dask
