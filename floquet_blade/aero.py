@@ -258,9 +258,10 @@ def _gauss_on(breaks: np.ndarray, points: int) -> tuple[np.ndarray, np.ndarray]:
 class AeroModel:
     """The generalized aerodynamic matrices of one blade, for any ``mu``, ``psi``, ``x_ea``.
 
-    Built once per structure; evaluating for another advance ratio, azimuth grid or elastic
-    axis position does not touch the structure again (the shapes are sampled at the
-    quadrature points, cached per ``(mu, psi)`` grid).
+    Built once per structure. The intervals of the span between the element nodes are
+    integrated once for every advance ratio and azimuth; another ``mu``, azimuth grid or
+    elastic axis position samples the shapes only on the interval that the reversed-flow
+    radius splits at each azimuth.
 
     Parameters
     ----------
@@ -323,6 +324,7 @@ class AeroModel:
         self.breaks = np.unique(fixed)
         self.spanwise_ea = case.spanwise_ea
         self._cache: dict[Any, Any] = {}
+        self._fixed: np.ndarray | None = None     # _fixed_part(), built on first use
 
     def _ea_factors(self, r: np.ndarray):
         """``(1, x_ea(r), x_ea(r)^2)`` at the nodes for a spanwise EA, else ``(1, 1, 1)``."""
@@ -399,68 +401,150 @@ class AeroModel:
         self._cache["M"] = P
         return P
 
+    # -- C_a(psi), K_a(psi) --------------------------------------------------------------
+    #: the shape-function pairs (left, right) of the generalized-force integrals and the
+    #: coefficient slots they feed: (C_a)_k for k = 0, 1, 2 and (K_a)_k for k = 0, 1
+    _PAIRS = (("h", "th"), ("h", "dh"), ("th", "th"), ("th", "dh"), ("h", "h"), ("th", "h"))
+    _SLOTS = ("C0", "C1", "C2", "K0", "K1")
+
+    def _terms(self, r: np.ndarray, w: np.ndarray, s) -> list[tuple[int, int, int, np.ndarray]]:
+        """The strip-load weights at nodes ``r`` (quadrature weights ``w``) on flow side ``s``.
+
+        Every weight of ``sum_k w_k L_i(r_k) R_j(r_k)`` in :meth:`periodic_poly` is
+        ``g(r) F(U, V)`` with ``F`` one of ``U``, ``U^2`` and ``V U`` (``U = U_T``,
+        ``V = mu Omega R cos psi``) and ``g`` depending on ``r`` and on ``s = sign(U_T)``
+        only (``s = +1`` everywhere without reversed flow). Returns ``(pair, slot, F, g)``
+        with indices into :attr:`_PAIRS`, :attr:`_SLOTS` and ``(U, U^2, V U)``.
+        """
+        a = self.case.aero
+        c = self.case.blade.at("chord", r)
+        b = 0.5 * c
+        fwd = np.asarray(s) > 0
+        xref = np.where(fwd, a.x_ac, a.x_cp_rev)     # e_s = c (x_ea - xref)
+        p = np.where(fwd, 0.75, 0.25)                 # s_s = c (p - x_ea)
+        qs = s * 0.5 * a.rho * a.lift_slope * c * w   # q = qs U_T (= 1/2 rho a c |U_T| w)
+        nc = (1.0 if a.noncirculatory else 0.0) * math.pi * a.rho * b ** 2 * w
+        _, x1, x2 = self._ea_factors(r)               # x_ea(r)^k of a spanwise EA, else 1
+        U, UU, VU = 0, 1, 2
+        # stiffness: -q (U th_j - V dh_j)(h_i + e th_i)
+        # damping:   -q (-h_j + s th_j)(h_i + e th_i) - nc U th_j h_i
+        #            + nc |U| b (1/2 - sigma a_h) th_j th_i
+        # (the products grouped by the pair of shape functions they multiply; with
+        # e = c (x_ea - xref), s = c (p - x_ea), |U| = sigma U and a_h = 2 x_ea - 1)
+        return [
+            (0, 3, UU, -qs),                                            # (h, th)
+            (0, 0, U, -qs * c * p - nc),
+            (0, 1, U, qs * c * x1),
+            (1, 3, VU, qs),                                             # (h, dh)
+            (2, 3, UU, qs * c * xref),                                  # (th, th)
+            (2, 4, UU, -qs * c * x1),
+            (2, 0, U, qs * c ** 2 * p * xref + nc * b * (0.5 * s + 1.0)),
+            (2, 1, U, (-qs * c ** 2 * (p + xref) - 2.0 * nc * b) * x1),
+            (2, 2, U, qs * c ** 2 * x2),
+            (3, 3, VU, -qs * c * xref),                                 # (th, dh)
+            (3, 4, VU, qs * c * x1),
+            (4, 0, U, qs),                                              # (h, h)
+            (5, 0, U, -qs * c * xref),                                  # (th, h)
+            (5, 1, U, qs * c * x1),
+        ]
+
+    def _fixed_part(self):
+        """The fixed intervals (``self.breaks``) integrated once, for every ``mu`` and ``psi``.
+
+        With ``d = mu R sin psi`` and ``V = mu Omega R cos psi`` each weight is a polynomial
+        in ``(1, d, d^2, V, V d)`` on either side of the reversed-flow radius, so interval
+        ``j`` contributes ``G[s, j, u, slot]`` (``n x n``) times monomial ``u``. Returns
+        ``T[u, J, split]``, shape ``(5, N + 1, 2, 5, n, n)``: the sum of the reversed-side
+        ``G`` over intervals ``j < J`` and of the forward-side ``G`` over ``j >= J + split``
+        (``split = 1``: interval ``J`` holds ``r*`` and is integrated per azimuth).
+        """
+        if self._fixed is not None:
+            return self._fixed
+        Om, gp, n = self.case.rotor.omega, self.gauss_points, self.n
+        nint = self.breaks.size - 1
+        r, w = _gauss_on(self.breaks, gp)
+        h, dh, th = (np.asarray(x, dtype=float).reshape(n, nint, gp)
+                     for x in self.structure.shapes(r))
+        shape = {"h": h, "dh": dh, "th": th}
+        rr = r.reshape(nint, gp)
+        zero = np.zeros_like(rr)
+        G = np.zeros((2, nint, 5, len(self._SLOTS), n, n))
+        sides = (1.0, -1.0 if self.case.aero.reversed_flow else 1.0)
+        for side, s in enumerate(sides):
+            for pair, slot, F, g in self._terms(r, w, s):
+                g = np.broadcast_to(g, r.shape).reshape(nint, gp)
+                if F == 0:         # U = Om r + Om d
+                    mono = (Om * rr * g, Om * g, zero, zero, zero)
+                elif F == 1:       # U^2 = Om^2 r^2 + 2 Om^2 r d + Om^2 d^2
+                    mono = (Om ** 2 * rr ** 2 * g, 2.0 * Om ** 2 * rr * g, Om ** 2 * g, zero, zero)
+                else:              # V U = Om r V + Om V d
+                    mono = (zero, zero, zero, Om * rr * g, Om * g)
+                L, Rr = (shape[x] for x in self._PAIRS[pair])
+                G[side, :, :, slot] += np.einsum("ujg,ijg,kjg->juik", np.stack(mono), L, Rr)
+        zeros = np.zeros((1,) + G.shape[2:])
+        rev = np.concatenate([zeros, np.cumsum(G[1], axis=0)])                 # j < J
+        fwd = np.concatenate([np.cumsum(G[0][::-1], axis=0)[::-1], zeros, zeros])  # j >= J
+        J = np.arange(nint + 1)
+        T = np.stack([rev + fwd[J], rev + fwd[J + 1]], axis=1)    # (N + 1, 2, 5, slot, n, n)
+        self._fixed = np.ascontiguousarray(np.moveaxis(T, 2, 0))  # monomial first
+        return self._fixed
+
     def periodic_poly(self, mu: float, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``C_a(psi)`` and ``K_a(psi)`` as polynomials in ``x_ea``: arrays ``(3, m, n, n)``.
 
         With a spanwise ``blade.x_ea`` the ``x_ea(r)^k`` are inside the ``k``-th coefficient.
+
+        The quadrature is that of :meth:`nodes`: Gauss points on the intervals of
+        ``self.breaks``, the one holding ``r* = -mu R sin psi`` split there. The unsplit
+        intervals are integrated once (:meth:`_fixed_part`, exact polynomials in
+        ``mu R sin psi`` and ``mu Omega R cos psi``); only the two pieces of the split
+        interval are sampled per azimuth.
         """
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        if psi.ndim != 1 or not np.all(np.isfinite(psi)):
+            raise InputError("psi", psi if psi.size < 6 else f"<{psi.size} azimuths>",
+                             "a 1-D array of finite azimuths (rad)")
         cs = self.case
         a, R, Om = cs.aero, cs.rotor.radius, cs.rotor.omega
-        r, w, h, dh, th = self._sampled(mu, psi)
-        c = cs.blade.at("chord", r)
-        b = 0.5 * c
-        U = Om * (r + mu * R * np.sin(psi)[:, None])
-        if a.reversed_flow:
-            sig = np.where(U >= 0.0, 1.0, -1.0)
-        else:
-            sig = np.ones_like(U)
-        A = sig * U                                   # |U_T| (or U_T without reversed flow)
-        V = (mu * Om * R * np.cos(psi))[:, None]
-        xref = np.where(sig > 0, a.x_ac, a.x_cp_rev)  # e_sigma = c (x_ea - xref)
-        p = np.where(sig > 0, 0.75, 0.25)              # s_sigma = c (p - x_ea)
-        q = 0.5 * a.rho * a.lift_slope * c * A * w    # quadrature weight included
-        nc = (1.0 if a.noncirculatory else 0.0) * math.pi * a.rho * b ** 2 * w
-        _, x1, x2 = self._ea_factors(r)               # x_ea(r)^k of a spanwise EA, else 1
-
-        m = psi.size
-        n = self.n
-        hT, dhT, thT = (np.swapaxes(x, 0, 1) for x in (h, dh, th))  # (m, n, k)
-
-        def bil(weights, L, Rr):
-            """``sum_k w_s[m, k] L[i, m, k] Rr[j, m, k]`` for each weight s: (S, m, n, n)."""
-            W = np.stack(weights)[:, :, None, :]                      # (S, m, 1, k)
-            return (L[None] * W) @ np.swapaxes(Rr, 1, 2)[None]       # (S, m, n, n)
-
-        Kp = np.zeros((3, m, n, n))
+        n, m, gp = self.n, psi.size, self.gauss_points
+        sin = np.sin(psi)
+        d = mu * R * sin
+        V = mu * Om * R * np.cos(psi)
+        rstar = np.clip(-mu * R * sin, self.r0, self.r1)
+        J = np.searchsorted(self.breaks, rstar, side="right") - 1   # intervals below r*
+        split = np.searchsorted(self.breaks, rstar, side="left") - J  # 1: r* inside J
+        # the unsplit intervals: monomials (1, d, d^2, V, V d) times the integrated tables
+        T = self._fixed_part()                                        # (5, N + 1, 2, slot, n, n)
+        out = T[0][J, split]                                          # (m, slot, n, n)
+        for Tu, fu in zip(T[1:], (d, d * d, V, V * d)):
+            out += fu[:, None, None, None] * Tu[J, split]
+        # the split interval: [b_J, r*] and [r*, b_J+1] sampled per azimuth
+        sel = np.flatnonzero(split == 1)
+        if sel.size:
+            Js = J[sel]
+            br = np.stack([self.breaks[Js], rstar[sel], self.breaks[Js + 1]], axis=1)
+            r, w = _gauss_on(br, gp)                                  # (ms, 2 gp)
+            h, dh, th = (np.swapaxes(np.asarray(x, dtype=float).reshape(n, *r.shape), 0, 1)
+                         for x in self.structure.shapes(r.ravel()))   # (ms, n, 2 gp)
+            shape = {"h": h, "dh": dh, "th": th}
+            U = Om * (r + d[sel, None])
+            sig = np.where(U >= 0.0, 1.0, -1.0) if a.reversed_flow else np.ones_like(U)
+            F = (U, U * U, V[sel, None] * U)
+            by_pair: dict[int, list[tuple[int, np.ndarray]]] = {}
+            for pair, slot, k, g in self._terms(r, w, sig):
+                by_pair.setdefault(pair, []).append((slot, g * F[k]))
+            part = np.zeros((sel.size, len(self._SLOTS), n, n))
+            for pair, items in by_pair.items():
+                L, Rr = (shape[x] for x in self._PAIRS[pair])
+                W = np.stack([wt for _, wt in items])[:, :, None, :]        # (S, ms, 1, k)
+                prod = (L[None] * W) @ np.swapaxes(Rr, 1, 2)[None]         # (S, ms, n, n)
+                for (slot, _), P in zip(items, prod):
+                    part[:, slot] += P
+            out[sel] += part
         Cp = np.zeros((3, m, n, n))
-        e0, e1 = -c * xref, c
-        s0, s1 = c * p, -c
-        se0, se1, se2 = c ** 2 * (-p * xref), c ** 2 * (p + xref), -(c ** 2)
-        ncb = nc * A * b
-        # stiffness: -q (U th_j - V dh_j)(h_i + e th_i)
-        # damping:   -q (-h_j + s th_j)(h_i + e th_i) - nc U th_j h_i
-        #            + nc |U| b (1/2 - sigma a_h) th_j th_i
-        # (the same products grouped by the pair of shape functions they multiply)
-        h_th = bil([-q * U, -q * s0 - nc * U, -q * s1 * x1], hT, thT)
-        Kp[0] += h_th[0]
-        Cp[0] += h_th[1]
-        Cp[1] += h_th[2]
-        Kp[0] += bil([q * V], hT, dhT)[0]
-        th_th = bil([-q * U * e0, -q * U * e1 * x1, -q * se0 + ncb * (0.5 + sig),
-                     (-q * se1 - 2.0 * ncb * sig) * x1, -q * se2 * x2], thT, thT)
-        Kp[0] += th_th[0]
-        Kp[1] += th_th[1]
-        Cp[0] += th_th[2]
-        Cp[1] += th_th[3]
-        Cp[2] += th_th[4]
-        th_dh = bil([q * V * e0, q * V * e1 * x1], thT, dhT)
-        Kp[0] += th_dh[0]
-        Kp[1] += th_dh[1]
-        Cp[0] += bil([q], hT, hT)[0]
-        th_h = bil([q * e0, q * e1 * x1], thT, hT)
-        Cp[0] += th_h[0]
-        Cp[1] += th_h[1]
+        Kp = np.zeros((3, m, n, n))
+        Cp[:] = np.moveaxis(out[:, :3], 1, 0)
+        Kp[:2] = np.moveaxis(out[:, 3:], 1, 0)
         return Cp, Kp
 
     def matrices(self, mu: float | None = None, psi: Any = 0.0, x_ea: float | None = None):

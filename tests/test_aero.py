@@ -382,3 +382,73 @@ def test_ch34_trends_reported_by_ja():
     assert np.all(co.q11 <= 1e-12 * np.abs(q_min).max())
     spread = co.P11.max(axis=1) / co.P11.min(axis=1)
     assert np.all(np.diff(spread) > 0)
+
+
+# ---------------------------------------------------------------------------------------
+# many azimuths in one call: closed-form integrals, r* anywhere on or off the span
+# ---------------------------------------------------------------------------------------
+def _rigid_closed_form(case, mu, psi, chord, x_ea, e):
+    """``(C_a, K_a)`` (2 x 2) of a rigid flap ``h = r - e`` and rigid pitch ``th = 1`` at one
+    azimuth: the MODEL.md section 4 loads with a linear chord ``chord`` and a linear elastic
+    axis ``x_ea`` (Polynomials in ``r``), integrated exactly on each side of ``r*``."""
+    a = case.aero
+    r0, r1 = max(e, case.blade.root_cutout), a.tip_loss * R
+    d = mu * R * math.sin(psi)
+    U = OMEGA * Poly([d, 1.0])
+    V = mu * OMEGA * R * math.cos(psi)
+    c, b, ah = chord, chord / 2, 2 * x_ea - 1
+    ncf = (1.0 if a.noncirculatory else 0.0) * math.pi * a.rho
+    one, zero = Poly([1.0]), Poly([0.0])
+    shapes = [(Poly([-e, 1.0]), one, zero), (zero, zero, one)]       # (h, dh, th) per coordinate
+    C, K = np.zeros((2, 2)), np.zeros((2, 2))
+    for i, (hi, _, thi) in enumerate(shapes):
+        for j, (hj, dhj, thj) in enumerate(shapes):
+            sides = []
+            for sig in ((1.0, -1.0) if a.reversed_flow else (1.0, 1.0)):
+                absU = sig * U
+                s_ = ((0.75 if sig > 0 else 0.25) - x_ea) * c
+                e_ = (x_ea - (a.x_ac if sig > 0 else a.x_cp_rev)) * c
+                qc = 0.5 * a.rho * a.lift_slope * c * absU
+                L_k = qc * (U * thj - V * dhj)
+                L_c = qc * (-hj + s_ * thj) + ncf * b ** 2 * U * thj
+                M_k = e_ * L_k
+                M_c = e_ * qc * (-hj + s_ * thj) - ncf * b ** 2 * absU * b * (0.5 - sig * ah) * thj
+                sides.append((-(hi * L_c + thi * M_c), -(hi * L_k + thi * M_k)))
+            (c_f, k_f), (c_r, k_r) = sides
+            C[i, j] = _split_integral(c_f, c_r, r0, r1, -d)
+            K[i, j] = _split_integral(k_f, k_r, r0, r1, -d)
+    return C, K
+
+
+@pytest.mark.parametrize("mu", [0.45, 1.2])
+@pytest.mark.parametrize("switches", [{}, {"reversed_flow": False},
+                                      {"noncirculatory": False}])
+def test_many_azimuths_in_one_call_against_closed_form(mu, switches):
+    """One call over azimuths where r* = -mu R sin psi is off the span (advancing side),
+    inside a panel, on a panel break, at the span ends (the reversed-flow edges) and, for
+    mu = 1.2, beyond the tip (the whole span reversed): tapered chord, spanwise x_ea(r),
+    cutout and tip loss, against the exact integrals split by hand at r*."""
+    e, cut, tip = 0.3048, 1.366, 0.97
+    case = make_case(e=e, cutout=cut, tip_loss=tip, mu=mu, torsion=1, chord=(0.45, 0.38),
+                     r=(e, R), **switches).with_(**{"blade.x_ea": (0.30, 0.20)})
+    lin = Poly.fit((e, R), (0.0, 1.0), 1, domain=[e, R], window=[e, R]).convert()
+
+    def linear(v0, v1):
+        return v0 + (v1 - v0) * lin
+
+    chord, x_ea = linear(0.45, 0.38), linear(0.30, 0.20)
+    model = AeroModel(case, RigidBlade(e, True), panels=4)
+    breaks = np.linspace(cut, tip * R, 5)
+    on_break = [math.pi + math.asin(x / (mu * R)) for x in breaks if x < mu * R]
+    edges = list(reversed_flow_edges(case.with_(reversed_flow=True), mu))
+    psi = np.concatenate([np.linspace(0.0, 2 * np.pi, 61), on_break, edges,
+                          np.random.default_rng(3).uniform(0, 2 * np.pi, 40)])
+    _, C_a, K_a = model.matrices(psi=psi)
+    ref = [_rigid_closed_form(case, mu, p, chord, x_ea, e) for p in psi]
+    C_ref, K_ref = (np.array(x) for x in zip(*ref))
+    for got, want in ((C_a, C_ref), (K_a, K_ref)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.max(np.abs(want)))
+    # and the per-entry scale: each coefficient to 1e-11 of its own largest value
+    for got, want in ((C_a, C_ref), (K_a, K_ref)):
+        scale = np.max(np.abs(want), axis=0)
+        assert np.all(np.abs(got - want) <= 1e-11 * scale + 1e-300)
