@@ -97,14 +97,18 @@ class _Assembler:
         # [K / Om^2, C / Om] side by side: one product with M^-1 gives the lower block row
         scale = np.concatenate([np.full(n, -1.0 / Om ** 2), np.full(n, -1.0 / Om)])
         KC0 = np.concatenate([self.Ks, self.Cs], axis=-1) * scale
+        whole = len(self.groups) == 1
         for idx, model, pw, Minv in self.groups:
             Cp, Kp = model.periodic_poly(self.mu, psi)  # (3, m, n, n): powers of x_ea
             KCp = np.concatenate([Kp, Cp], axis=-1) * scale        # (3, m, n, 2n)
-            # elementwise (not a BLAS product): each point's matrices are then bitwise the
-            # same whatever batch it is computed in
-            w = pw[:, :, None, None, None]
-            KC = KC0 + w[:, 0] * KCp[0] + w[:, 1] * KCp[1] + w[:, 2] * KCp[2]
-            out[idx, :, n:, :] = Minv[:, None] @ KC
+            # a sum of products per entry (einsum, not BLAS): each point's matrices are then
+            # bitwise the same whatever batch it is computed in
+            KC = np.einsum("pk,kmij->pmij", pw, KCp)
+            KC += KC0
+            if whole:  # the common case: straight into the lower block row
+                np.matmul(Minv[:, None], KC, out=out[:, :, n:, :])
+            else:
+                out[idx, :, n:, :] = Minv[:, None] @ KC
         out.setflags(write=False)  # shared with the cache: read-only, never copied
         self._last = (key, out)
         return out
