@@ -738,12 +738,13 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
 #: intervals of the composite Gauss rule for the trace integral of floquet_batch
 TRACE_INTERVALS = 8
 #: steps whose factors are built at once: bounds the temporaries of the step maps
-#: (about 10 arrays of ``block x n x n``) independently of the total step count; a batch
-#: of systems takes about FACTOR_MATRICES matrices per block (the temporaries then stay
-#: in cache: 13 % faster for 101 blade systems than 256 steps at once), but at least
-#: FACTOR_MIN_BLOCK steps. The blocking does not change any factor.
+#: (about 10 arrays of ``block x n x n``) independently of the total step count. After the
+#: first block of FACTOR_MIN_BLOCK steps, each array of a block holds about
+#: FACTOR_BLOCK_BYTES (the temporaries then stay in cache: 13 % faster for 101 blade
+#: systems of 10 states, 15 % for one system of 80 states, than 256 steps at once), at
+#: least FACTOR_MIN_BLOCK and at most FACTOR_BLOCK steps. The blocking changes no factor.
 FACTOR_BLOCK = 256
-FACTOR_MATRICES = 2048
+FACTOR_BLOCK_BYTES = 1 << 20
 FACTOR_MIN_BLOCK = 16
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
@@ -790,9 +791,11 @@ def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(),
             if b == N:
                 return Fb, grid, nfev
             F = np.empty(Fb.shape[:-3] + (N,) + Fb.shape[-2:], dtype=Fb.dtype)
-            # later blocks hold about FACTOR_MATRICES matrices, whatever the batch size
-            systems = int(np.prod(Fb.shape[:-3], dtype=np.int64))
-            block = int(min(FACTOR_BLOCK, max(FACTOR_MIN_BLOCK, FACTOR_MATRICES // systems)))
+            # later blocks hold about FACTOR_BLOCK_BYTES per array, whatever the batch
+            # size and the state count
+            per_step = int(np.prod(Fb.shape[:-3], dtype=np.int64)) * Fb.shape[-1] ** 2 * 8
+            block = int(min(FACTOR_BLOCK,
+                            max(FACTOR_MIN_BLOCK, FACTOR_BLOCK_BYTES // max(per_step, 1))))
         F[..., a:b, :, :] = Fb
         a = b
     return F, grid, nfev

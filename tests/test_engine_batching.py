@@ -480,8 +480,8 @@ def test_monodromy_factors_do_not_depend_on_step_blocks(monkeypatch, method, edg
     ref, grid, nfev = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
     N = grid.size - 1
     assert ref.shape == (20, N, 4, 4) and N >= 300
-    # default: 16 steps, then 2048 // 20 = 102 per block; 64 // 20 -> 16 per block
-    monkeypatch.setattr(fq, "FACTOR_MATRICES", 64)
+    # default: 16 steps, then 2**20 // (20 * 16 * 8) = 409 -> 256 per block; 64 bytes -> 16
+    monkeypatch.setattr(fq, "FACTOR_BLOCK_BYTES", 64)
     F64, grid64, nfev64 = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
     assert np.array_equal(grid64, grid) and nfev64 == nfev
     assert np.array_equal(F64, ref)
