@@ -770,19 +770,22 @@ def _balance(sample: np.ndarray) -> np.ndarray | None:
 
 
 def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(), t0=0.0,
-                      scale=None):
+                      scale=None, block: int | None = None):
     """Step factors of a fixed-step method: ``(factors (..., N, n, n), grid, nfev)``.
 
     The factors are built a block of steps at a time into one preallocated array, so the
     memory peak stays near that of the stored factors themselves. ``scale``: a balancing
     diagonal ``(..., 1, n)`` for the exponentials (:func:`_balance`), or None.
+    ``block``: steps per block if known (:func:`_block_steps`); otherwise the first block
+    has FACTOR_MIN_BLOCK steps and sizes the others.
     """
     grid = step_grid(period, steps, tuple(edges), t0)
     step = METHODS[method].step
     N = grid.size - 1
     F = None
     nfev = 0
-    a, block = 0, min(N, FACTOR_MIN_BLOCK)
+    a, known = 0, block is not None
+    block = min(N, block if known else FACTOR_MIN_BLOCK)
     while a < N:
         b = min(N, a + block)
         Fb, k = step(sampler, grid[a:b + 1], scale)
@@ -791,14 +794,17 @@ def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(),
             if b == N:
                 return Fb, grid, nfev
             F = np.empty(Fb.shape[:-3] + (N,) + Fb.shape[-2:], dtype=Fb.dtype)
-            # later blocks hold about FACTOR_BLOCK_BYTES per array, whatever the batch
-            # size and the state count
-            per_step = int(np.prod(Fb.shape[:-3], dtype=np.int64)) * Fb.shape[-1] ** 2 * 8
-            block = int(min(FACTOR_BLOCK,
-                            max(FACTOR_MIN_BLOCK, FACTOR_BLOCK_BYTES // max(per_step, 1))))
+            if not known:  # later blocks hold about FACTOR_BLOCK_BYTES per array
+                block = _block_steps(int(np.prod(Fb.shape[:-3], dtype=np.int64)), Fb.shape[-1])
         F[..., a:b, :, :] = Fb
         a = b
     return F, grid, nfev
+
+
+def _block_steps(systems: int, n: int) -> int:
+    """Steps per block for ``systems`` systems of ``n`` states (see FACTOR_BLOCK_BYTES)."""
+    per_step = max(1, int(systems) * int(n) ** 2 * 8)
+    return int(min(FACTOR_BLOCK, max(FACTOR_MIN_BLOCK, FACTOR_BLOCK_BYTES // per_step)))
 
 
 @np.errstate(over="ignore", invalid="ignore")
@@ -880,9 +886,10 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
         nfev += 16
         N1 = steps
     scale = _balance(probe)
+    block = _block_steps(probe.shape[0] if probe.ndim == 4 else 1, n)
 
     def compute(N):
-        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale)
+        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale, block)
         return F, grid, _ordered_product(F), k
 
     F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,

@@ -485,6 +485,9 @@ def test_monodromy_factors_do_not_depend_on_step_blocks(monkeypatch, method, edg
     F64, grid64, nfev64 = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
     assert np.array_equal(grid64, grid) and nfev64 == nfev
     assert np.array_equal(F64, ref)
+    # a block size given by the caller (as floquet and floquet_batch do)
+    F7, _, _ = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale, 7)
+    assert np.array_equal(F7, ref)
     # all steps in one call of the step map
     monkeypatch.setattr(fq, "FACTOR_MIN_BLOCK", N)
     F1, _, _ = fq.monodromy_factors(sampler, T, 300, method, edges, 0.0, scale)
