@@ -130,6 +130,12 @@ def test_map_command_writes_files_and_resumes(tmp_path, capsys):
     assert {"uniform-map.nc", "uniform-map.csv", "uniform-map.png", "checkpoints"} <= set(files)
     first = MapResult.load(out / "uniform-map.nc")
     assert first.shape == (3, 2) and first.inputs["options"]["steps"] == 128
+    # the command runs on local processes by default: the same map as in this process
+    ref = fb.stability_map(fb.load_case("uniform"), mu=[0.0, 0.5, 1.0], kappa=[0.4, 0.6],
+                           steps=128, progress=False)
+    for k in ("spectral_radius", "multipliers", "max_real_exponent", "frequency",
+              "torsion_share", "frozen_max_real"):
+        assert np.array_equal(getattr(first, k), getattr(ref, k), equal_nan=True), k
     assert len((out / "uniform-map.csv").read_text().splitlines()) == 1 + 6
     batches = sorted(out.glob("checkpoints/*/*.npz"))
     # --resume alone finishes the last sweep in --out: nothing is recomputed
