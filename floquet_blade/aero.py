@@ -20,8 +20,11 @@ All loads act on the lifting span ``max(e, root_cutout) <= r <= B R`` (``B`` = t
 factor), the non-circulatory ones included.
 
 The integrands have a kink at the reversed-flow boundary ``r = -mu R sin(psi)``; the
-spanwise Gauss-Legendre quadrature is split there (and at the finite-element nodes), so the
-integrals are exact for polynomial shapes and chord. The integrands are polynomials of
+spanwise Gauss-Legendre quadrature is split there (and at the finite-element nodes), so
+each piece is a polynomial in ``r``, integrated exactly up to degree ``2 G - 1`` (``G``
+Gauss points per interval, 7 by default: cubic flap shapes, linear twist and a uniform
+chord; a linearly tapered chord makes the flap-flap damping term degree 8, integrated to
+quadrature accuracy). The integrands are polynomials of
 degree <= 2 in ``x_ea``; :class:`AeroModel` keeps the three coefficient matrices, so a
 ``kappa`` sweep costs one quadrature.
 
@@ -356,21 +359,6 @@ class AeroModel:
         br = np.broadcast_to(self.breaks, psi.shape + self.breaks.shape)
         br = np.sort(np.concatenate([br, rstar[:, None]], axis=1), axis=1)
         return _gauss_on(br, self.gauss_points)
-
-    def _sampled(self, mu: float, psi: np.ndarray):
-        key = (float(mu), psi.tobytes())
-        hit = self._cache.get(key)
-        if hit is not None:
-            return hit
-        r, w = self.nodes(mu, psi)
-        h, dh, th = (np.asarray(a, dtype=float).reshape(self.n, *r.shape)
-                     for a in self.structure.shapes(r.ravel()))
-        out = (r, w, h, dh, th)
-        if r.size * self.n <= 2_000_000:               # keep a few moderate grids only
-            for k in [k for k in self._cache if k != "M"][:-2]:
-                del self._cache[k]
-            self._cache[key] = out
-        return out
 
     # -- the matrices as polynomials in x_ea -----------------------------------------------
     def mass_poly(self) -> np.ndarray:
