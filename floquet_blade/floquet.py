@@ -225,6 +225,12 @@ def _pow2(k: int) -> int:
     return 1 << max(0, int(k) - 1).bit_length()
 
 
+def _groups_for(log_spread: float) -> int:
+    """Factor groups that keep each group's own spread near 1e4, for multipliers spreading
+    over ``exp(log_spread)``; a power of two, so that products of a batch share it."""
+    return _pow2(int(math.ceil(log_spread / math.log(1e4))) + 1)
+
+
 def _eigvals_stack(M: np.ndarray) -> np.ndarray:
     """``eigvals`` of a stack ``(B, n, n)``; NaN rows where ``M`` is not finite or LAPACK fails."""
     out = np.full(M.shape[:-1], np.nan + 0j)
@@ -293,7 +299,7 @@ def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
         if np.isfinite(sm) and sm > 0 and Fb.shape[0] > 2:
             # as few factor groups as keep each group's own spread near 1e4: the sweep below
             # costs a QR step per group (the Liouville bound used to form them is loose)
-            need = _pow2(int(math.ceil(math.log(rho[b] / sm) / math.log(1e4))) + 1)
+            need = _groups_for(math.log(rho[b] / sm))
             if need < Fb.shape[0]:
                 Fb = _chunk_products(Fb, max(2, need))
         thr = threshold * rho[b]
@@ -330,9 +336,17 @@ def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
 
 
 def _two_sided_eigvals_batch(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
-    """:func:`_two_sided_eigvals` for a stack of factor groups ``C (B, G, n, n)``.
+    """Multipliers from both ends, for a stack of factor groups ``C (B, G, n, n)``: the
+    large ones from ``eig(Q)`` (``lam (B, n)``), the small ones as the reciprocals of the
+    large eigenvalues of ``Q^-1 = C[0]^-1 ... C[G-1]^-1``.
 
-    Returns two lists of length ``B``: values (or None) and the smallest multiplier's size.
+    The factor groups (products of consecutive steps, each spanning a moderate spread) are
+    inverted one by one, so ``Q^-1`` is formed as accurately as ``Q``. ``eig(Q)`` is good
+    relative to the multipliers down to ``reach * rho``, the inverse side up to
+    ``lambda_min / reach``. Returns two lists of length ``B``: the values, or None when some
+    multiplier lies in neither range (then use periodic deflation), and the smallest
+    multiplier's size from the inverse side (accurate in either case; NaN when it could not
+    be formed).
     """
     B = C.shape[0]
     vals: list = [None] * B
@@ -371,21 +385,6 @@ def _pick_two_sided(lam: np.ndarray, small: np.ndarray, reach: float):
     if small.size and np.abs(small[-1]) > np.abs(small[0]) / reach:
         return None, smallest  # a multiplier in the gap between the two ends
     return np.concatenate([big, small]), smallest
-
-
-def _two_sided_eigvals(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
-    """Multipliers from both ends: the large ones from ``eig(Q)``, the small ones as the
-    reciprocals of the large eigenvalues of ``Q^-1 = C[0]^-1 ... C[p-1]^-1``.
-
-    The factor groups ``C`` (products of consecutive steps, each spanning a moderate spread)
-    are inverted one by one, so ``Q^-1`` is formed as accurately as ``Q``. ``eig(Q)`` is good
-    relative to the multipliers down to ``reach * rho``, the inverse side up to
-    ``lambda_min / reach``. Returns None when some multiplier lies in neither range (then
-    use periodic deflation). Also returns the smallest multiplier's size from the inverse
-    side (accurate in either case; NaN when it could not be formed): ``(values, smallest)``.
-    """
-    vals, smallest = _two_sided_eigvals_batch(C[None], lam[None], reach)
-    return vals[0], smallest[0]
 
 
 def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -862,7 +861,7 @@ def _deflation_chunks(n: int, lam: np.ndarray, trace_int: float, chunks: int, N:
     if not (np.isfinite(trace_int) and rho > 0):
         return min(chunks, N)
     log_spread = max(0.0, n * math.log(rho) - trace_int)
-    need = _pow2(int(math.ceil(log_spread / math.log(1e4))) + 1)  # shared across a batch
+    need = _groups_for(log_spread)
     return int(max(2, min(need, chunks, N)))
 
 
