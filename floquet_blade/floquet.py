@@ -53,6 +53,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
+from . import kernels
 from .errors import AccuracyWarning, InputError
 from .expm import expm_batch
 from .periodic import PeriodicSystem, as_system, check_period, step_grid
@@ -104,6 +105,8 @@ def _magnus6(sampler, grid, scale=None):
     N = h.size
     A = sampler(_nodes(grid, _GL3))
     A = A.reshape(A.shape[:-3] + (N, 3) + A.shape[-2:])
+    if kernels.enabled() and np.isrealobj(A):  # the same formulas, compiled (kernels.py)
+        return kernels.magnus6_factors(A, h, scale), 3 * N
     A1, A2, A3 = A[..., 0, :, :], A[..., 1, :, :], A[..., 2, :, :]
     hh = h[:, None, None]
     a1 = hh * A2
@@ -165,6 +168,8 @@ DEFAULT_CHUNKS = 256
 # -------------------------------------------------------------------------------------------
 def _ordered_product(F: np.ndarray) -> np.ndarray:
     """``F[..., N-1] @ ... @ F[..., 0]`` by pairwise (tree) reduction, batched."""
+    if kernels.enabled() and np.isrealobj(F) and F.shape[-3] > 1:
+        return kernels.ordered_product(F)
     while F.shape[-3] > 1:
         N = F.shape[-3]
         if N % 2:

@@ -1,0 +1,329 @@
+"""Compiled kernels (numba) for the fixed-step engine's two hot loops.
+
+* :func:`magnus6_factors`: the step factors of the sixth-order Magnus method, from the
+  samples of ``A`` at the three Gauss nodes of every step: the Magnus exponent, its
+  balancing, and its exponential (the degree-16 Taylor polynomial with scaling and
+  squaring of :mod:`floquet_blade.expm`), fused in one pass;
+* :func:`ordered_product`: ``F[N-1] @ ... @ F[0]`` by the same pairwise (tree) reduction
+  as ``floquet._ordered_product``.
+
+Why compiled: the map of a blade is made of millions of products of 10 x 10 matrices.
+``numpy.matmul`` does them one OpenBLAS ``dgemm`` call each; that is fast on one thread,
+but two threads of one process calling ``dgemm`` at the same time run slower together
+than one alone (OpenBLAS serializes them internally), so threads gained nothing. The
+kernels release the GIL, call no BLAS, and compute a tile of ``TILE`` matrices at a time
+with the tile as the innermost (vectorized) loop; every matrix is computed on its own, so
+a result does not depend on the other matrices of the tile or batch.
+
+The kernels compute exactly the formulas of the numpy code they replace
+(``floquet._magnus6`` with ``expm.expm_batch``, and ``floquet._ordered_product``), and
+agree with it to rounding (tests compare them). They are used when numba can be imported
+and ``FLOQUET_BLADE_NUMBA`` is not ``0``; otherwise the numpy code runs. Compiled code is
+cached on disk by numba (``cache=True``), so only the first run of a fresh install pays
+the compilation (a few seconds).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+__all__ = ["available", "enabled", "magnus6_factors", "ordered_product", "TILE"]
+
+#: matrices computed together, innermost loop (a multiple of the SIMD width)
+TILE = 32
+#: numba is used unless this environment variable is "0"
+ENV = "FLOQUET_BLADE_NUMBA"
+
+try:  # pragma: no cover - exercised by both CI configurations
+    import numba as _numba
+except ImportError:  # pragma: no cover
+    _numba = None
+
+_COEF = np.array([1.0 / math.factorial(k) for k in range(17)])
+_THETA = 0.8  # as expm.expm_batch: ||X / 2^s||_1 <= 0.8, truncation below 6e-17
+_R15 = math.sqrt(15.0) / 3.0
+
+
+def available() -> bool:
+    """Whether numba could be imported."""
+    return _numba is not None
+
+
+def enabled() -> bool:
+    """Whether the compiled kernels are used (numba present and not switched off)."""
+    return _numba is not None and os.environ.get(ENV, "1").strip() != "0"
+
+
+# -------------------------------------------------------------------------------------------
+# kernel bodies (plain Python; compiled by numba below when it is available)
+# -------------------------------------------------------------------------------------------
+def _mm(X, Y, C, n, L):
+    """``C[:, :, t] = X[:, :, t] @ Y[:, :, t]`` for the ``L`` lanes of a tile."""
+    for i in range(n):
+        for k in range(n):
+            for t in range(L):
+                C[i, k, t] = 0.0
+        for j in range(n):
+            for k in range(n):
+                for t in range(L):
+                    C[i, k, t] += X[i, j, t] * Y[j, k, t]
+
+
+def _comm(X, Y, C, W, n, L):
+    """``C = [X, Y] = X Y - Y X`` per lane (``W`` scratch)."""
+    _mm(X, Y, C, n, L)
+    _mm(Y, X, W, n, L)
+    for i in range(n):
+        for k in range(n):
+            for t in range(L):
+                C[i, k, t] -= W[i, k, t]
+
+
+def _magnus6_body(A, h, d, out, coef):
+    """Step factors of Magnus-6: ``A (P, N, 3, n, n)`` samples at the Gauss nodes, ``h (N,)``
+    step lengths, ``d (P, n)`` balancing diagonals, into ``out (P, N, n, n)``."""
+    P, N, n = A.shape[0], A.shape[1], A.shape[3]
+    T = TILE
+    a1 = np.empty((n, n, T))
+    a2 = np.empty((n, n, T))
+    a3 = np.empty((n, n, T))
+    c1 = np.empty((n, n, T))
+    c2 = np.empty((n, n, T))
+    W = np.empty((n, n, T))
+    X2 = np.empty((n, n, T))
+    X3 = np.empty((n, n, T))
+    X4 = np.empty((n, n, T))
+    Y = np.empty((n, n, T))
+    Z = np.empty((n, n, T))
+    s = np.zeros(T, np.int64)
+    r15 = math.sqrt(15.0) / 3.0
+    for p in range(P):
+        for t0 in range(0, N, T):
+            L = min(T, N - t0)
+            # balanced samples D^-1 A D (exact: d holds powers of two), Magnus' a1, a2, a3
+            for i in range(n):
+                for k in range(n):
+                    rat = d[p, k] / d[p, i]
+                    for t in range(L):
+                        hh = h[t0 + t]
+                        x1 = A[p, t0 + t, 0, i, k] * rat
+                        x2 = A[p, t0 + t, 1, i, k] * rat
+                        x3 = A[p, t0 + t, 2, i, k] * rat
+                        a1[i, k, t] = hh * x2
+                        a2[i, k, t] = r15 * hh * (x3 - x1)
+                        a3[i, k, t] = (10.0 / 3.0) * hh * (x3 - 2.0 * x2 + x1)
+            _comm(a1, a2, c1, W, n, L)
+            for i in range(n):
+                for k in range(n):
+                    for t in range(L):
+                        Z[i, k, t] = 2.0 * a3[i, k, t] + c1[i, k, t]
+            _comm(a1, Z, c2, W, n, L)                      # c2 = -[a1, 2 a3 + c1] / 60
+            for i in range(n):
+                for k in range(n):
+                    for t in range(L):
+                        c2[i, k, t] = -(1.0 / 60.0) * c2[i, k, t]
+                        Z[i, k, t] = -20.0 * a1[i, k, t] - a3[i, k, t] + c1[i, k, t]
+                        Y[i, k, t] = a2[i, k, t] + c2[i, k, t]
+            _comm(Z, Y, X2, W, n, L)
+            X = a2                                         # omega, in a2's storage
+            for i in range(n):
+                for k in range(n):
+                    for t in range(L):
+                        X[i, k, t] = (a1[i, k, t] + a3[i, k, t] / 12.0
+                                      + (1.0 / 240.0) * X2[i, k, t])
+            # scaling: ||X / 2^s||_1 <= theta, per lane
+            smax = 0
+            for t in range(L):
+                nrm = 0.0
+                for k in range(n):
+                    col = 0.0
+                    for i in range(n):
+                        col += abs(X[i, k, t])
+                    if col > nrm or col != col:
+                        nrm = col
+                st = 0
+                if nrm > 0.8 and nrm < 1e300:
+                    st = int(math.ceil(math.log2(nrm / 0.8)))
+                s[t] = st
+                if st > smax:
+                    smax = st
+                if st > 0:
+                    f = 2.0 ** (-st)
+                    for i in range(n):
+                        for k in range(n):
+                            X[i, k, t] = X[i, k, t] * f
+            _mm(X, X, X2, n, L)
+            _mm(X2, X, X3, n, L)
+            _mm(X2, X2, X4, n, L)
+            # Paterson-Stockmeyer: Y = c16 X4 + (c12 I + c13 X + c14 X2 + c15 X3), then
+            # Y <- X4 Y + (c_4j I + c_4j+1 X + c_4j+2 X2 + c_4j+3 X3) for j = 2, 1, 0
+            for i in range(n):
+                for k in range(n):
+                    for t in range(L):
+                        Y[i, k, t] = (coef[16] * X4[i, k, t] + coef[13] * X[i, k, t]
+                                      + coef[14] * X2[i, k, t] + coef[15] * X3[i, k, t])
+                for t in range(L):
+                    Y[i, i, t] += coef[12]
+            for blk in range(2, -1, -1):
+                _mm(X4, Y, Z, n, L)
+                for i in range(n):
+                    for k in range(n):
+                        for t in range(L):
+                            Y[i, k, t] = (Z[i, k, t] + coef[4 * blk + 1] * X[i, k, t]
+                                          + coef[4 * blk + 2] * X2[i, k, t]
+                                          + coef[4 * blk + 3] * X3[i, k, t])
+                    for t in range(L):
+                        Y[i, i, t] += coef[4 * blk]
+            for j in range(smax):                          # squarings, per lane
+                _mm(Y, Y, Z, n, L)
+                for i in range(n):
+                    for k in range(n):
+                        for t in range(L):
+                            if s[t] > j:
+                                Y[i, k, t] = Z[i, k, t]
+            for i in range(n):                             # undo the balancing: D Y D^-1
+                for k in range(n):
+                    rat = d[p, i] / d[p, k]
+                    for t in range(L):
+                        out[p, t0 + t, i, k] = Y[i, k, t] * rat
+    return out
+
+
+def _product_body(F, out, work):
+    """``out[p] = F[p, N-1] @ ... @ F[p, 0]`` by pairwise reduction, level by level, the
+    pairs of all ``P`` products of a level sharing the tiles (``work (P, N, n, n)``)."""
+    P, N, n = F.shape[0], F.shape[1], F.shape[3]
+    T = TILE
+    X = np.empty((n, n, T))
+    Y = np.empty((n, n, T))
+    C = np.empty((n, n, T))
+    src = F
+    m = N
+    while m > 1:
+        half = m // 2
+        pairs = P * half
+        for r0 in range(0, pairs, T):            # work[p, q] = src[p, 2q+1] @ src[p, 2q]
+            L = min(T, pairs - r0)
+            for t in range(L):
+                p, q = (r0 + t) // half, (r0 + t) % half
+                for i in range(n):
+                    for k in range(n):
+                        X[i, k, t] = src[p, 2 * q + 1, i, k]
+                        Y[i, k, t] = src[p, 2 * q, i, k]
+            _mm(X, Y, C, n, L)
+            for t in range(L):
+                p, q = (r0 + t) // half, (r0 + t) % half
+                for i in range(n):
+                    for k in range(n):
+                        work[p, q, i, k] = C[i, k, t]
+        if m % 2:                                # an odd factor out moves up a level
+            for p in range(P):
+                for i in range(n):
+                    for k in range(n):
+                        work[p, half, i, k] = src[p, m - 1, i, k]
+        src = work
+        m = half + m % 2
+    for p in range(P):
+        for i in range(n):
+            for k in range(n):
+                out[p, i, k] = src[p, 0, i, k]
+    return out
+
+
+if _numba is not None:  # pragma: no branch
+    _jit = _numba.njit(nogil=True, cache=True, fastmath={"contract"})
+    _mm = _numba.njit(nogil=True, cache=True, fastmath={"contract"}, inline="always")(_mm)
+    _comm = _numba.njit(nogil=True, cache=True, fastmath={"contract"},
+                        inline="always")(_comm)
+    _magnus6_kernel = _jit(_magnus6_body)
+    _product_kernel = _jit(_product_body)
+
+
+def _ro(X: np.ndarray) -> np.ndarray:
+    """A read-only view of a C-contiguous float64 ``X``: every call then has the same
+    argument types, so numba compiles (and caches) each kernel once."""
+    X = np.ascontiguousarray(X, dtype=np.float64).view()
+    X.flags.writeable = False
+    return X
+
+
+def _need_numba() -> None:
+    if _numba is None:
+        raise RuntimeError("the compiled kernels need numba (pip install numba)")
+
+
+def magnus6_factors(A: np.ndarray, h: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+    """Sixth-order Magnus step factors from samples at the three Gauss nodes per step.
+
+    Parameters
+    ----------
+    A : ndarray, shape ``(..., N, 3, n, n)``, real
+        ``A`` at ``t_k + c_j h_k`` with the Gauss-Legendre nodes
+        ``c = 1/2 - sqrt(15)/10, 1/2, 1/2 + sqrt(15)/10``.
+    h : ndarray, shape ``(N,)``
+        Step lengths.
+    scale : ndarray, broadcastable to ``(..., 1, n)``, optional
+        Balancing diagonal (powers of two) for the exponentials, one per system, as in
+        :func:`floquet_blade.expm.expm_batch`.
+
+    Returns
+    -------
+    ndarray, shape ``(..., N, n, n)``
+        ``exp(Omega_k)`` per step, ``Omega_k`` the Blanes-Casas-Ros sixth-order exponent.
+
+    Examples
+    --------
+    For a constant ``A`` the factor is ``exp(h A)``:
+
+    >>> import numpy as np
+    >>> from scipy.linalg import expm
+    >>> A = np.array([[0.0, 1.0], [-4.0, -0.1]])
+    >>> S = np.broadcast_to(A, (3, 3, 2, 2))          # 3 steps, 3 nodes each
+    >>> F = magnus6_factors(S, np.full(3, 0.25))
+    >>> bool(np.allclose(F[1], expm(0.25 * A), rtol=1e-14, atol=1e-15))
+    True
+    """
+    A = np.asarray(A)
+    lead, (N, three, n, n2) = A.shape[:-4], A.shape[-4:]
+    if three != 3 or n != n2:
+        raise ValueError(f"magnus6_factors needs (..., N, 3, n, n) samples, got {A.shape}")
+    _need_numba()
+    P = int(np.prod(lead, dtype=np.int64))
+    A5 = _ro(np.asarray(A, dtype=np.float64).reshape((P, N, 3, n, n)))
+    hh = _ro(np.broadcast_to(np.asarray(h, dtype=np.float64), (N,)))
+    if scale is None:
+        d = _ro(np.ones((P, n)))
+    else:
+        d = _ro(np.broadcast_to(np.asarray(scale, dtype=np.float64),
+                                lead + (1, n)).reshape((P, n)))
+    out = np.empty((P, N, n, n))
+    if P and N:
+        _magnus6_kernel(A5, hh, d, out, _ro(_COEF))
+    return out.reshape(lead + (N, n, n))
+
+
+def ordered_product(F: np.ndarray) -> np.ndarray:
+    """``F[..., N-1, :, :] @ ... @ F[..., 0, :, :]`` by pairwise (tree) reduction.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> F = np.random.default_rng(1).normal(size=(4, 5, 3, 3))
+    >>> Q = ordered_product(F)
+    >>> bool(np.allclose(Q[2], F[2, 4] @ F[2, 3] @ F[2, 2] @ F[2, 1] @ F[2, 0]))
+    True
+    """
+    F = np.asarray(F)
+    lead, (N, n, n2) = F.shape[:-3], F.shape[-3:]
+    if n != n2 or N == 0:
+        raise ValueError(f"ordered_product needs (..., N >= 1, n, n) factors, got {F.shape}")
+    _need_numba()
+    P = int(np.prod(lead, dtype=np.int64))
+    F4 = _ro(np.asarray(F, dtype=np.float64).reshape((P, N, n, n)))
+    out = np.empty((P, n, n))
+    if P:
+        _product_kernel(F4, out, np.empty((P, (N + 1) // 2, n, n)))
+    return out.reshape(lead + (n, n))
