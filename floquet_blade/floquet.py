@@ -623,6 +623,12 @@ def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
         seg = F[..., idx, :, :]  # (..., segments, L, n, n)
         G[..., sel, :, :] = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]
     X = np.concatenate([V.real, V.imag], axis=-1)
+    if kernels.enabled() and np.isrealobj(G):
+        lead = X.shape[:-2]
+        out = kernels.trajectory(G.reshape((-1,) + G.shape[-3:]),
+                                 X.reshape((-1,) + X.shape[-2:]), take.size)
+        out = out.reshape(lead + out.shape[1:])
+        return out[..., :k] + 1j * out[..., k:]
     out = np.empty(V.shape[:-2] + (take.size, n, 2 * k))
     for i in range(take.size):
         out[..., i, :, :] = X

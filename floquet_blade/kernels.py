@@ -5,7 +5,10 @@
   balancing, and its exponential (the degree-16 Taylor polynomial with scaling and
   squaring of :mod:`floquet_blade.expm`), fused in one pass;
 * :func:`ordered_product`: ``F[N-1] @ ... @ F[0]`` by the same pairwise (tree) reduction
-  as ``floquet._ordered_product``.
+  as ``floquet._ordered_product``;
+* :func:`left_product`: ``L[p] @ R[p, q]`` for every sample ``q`` of system ``p`` (the
+  blade's ``M^-1 [K, C]``, once per sample of ``A``);
+* :func:`trajectory`: ``X_0, G_0 X_0, G_1 G_0 X_0, ...`` (Floquet modes through a period).
 
 Why compiled: the map of a blade is made of millions of products of 10 x 10 matrices.
 ``numpy.matmul`` does them one OpenBLAS ``dgemm`` call each; that is fast on one thread,
@@ -30,7 +33,8 @@ import os
 
 import numpy as np
 
-__all__ = ["available", "enabled", "magnus6_factors", "ordered_product", "TILE"]
+__all__ = ["available", "enabled", "magnus6_factors", "ordered_product", "left_product",
+           "trajectory", "TILE"]
 
 #: matrices computed together, innermost loop (a multiple of the SIMD width)
 TILE = 32
@@ -233,6 +237,40 @@ def _product_body(F, out, work):
     return out
 
 
+def _left_body(L, R, out):
+    """``out[p, q] = L[p] @ R[p, q]`` (``out`` may be a strided view)."""
+    P, m = R.shape[0], R.shape[1]
+    a, b, c = L.shape[1], L.shape[2], R.shape[3]
+    for p in range(P):
+        for q in range(m):
+            for i in range(a):
+                for k in range(c):
+                    out[p, q, i, k] = 0.0
+                for j in range(b):
+                    lij = L[p, i, j]
+                    for k in range(c):
+                        out[p, q, i, k] += lij * R[p, q, j, k]
+    return out
+
+
+def _trajectory_body(G, X0, out):
+    """``out[p, 0] = X0[p]``, ``out[p, i + 1] = G[p, i] @ out[p, i]``."""
+    P, m, n, c = out.shape[0], out.shape[1], out.shape[2], out.shape[3]
+    for p in range(P):
+        for i in range(n):
+            for k in range(c):
+                out[p, 0, i, k] = X0[p, i, k]
+        for s in range(m - 1):
+            for i in range(n):
+                for k in range(c):
+                    out[p, s + 1, i, k] = 0.0
+                for j in range(n):
+                    gij = G[p, s, i, j]
+                    for k in range(c):
+                        out[p, s + 1, i, k] += gij * out[p, s, j, k]
+    return out
+
+
 if _numba is not None:  # pragma: no branch
     _jit = _numba.njit(nogil=True, cache=True, fastmath={"contract"})
     _mm = _numba.njit(nogil=True, cache=True, fastmath={"contract"}, inline="always")(_mm)
@@ -240,6 +278,8 @@ if _numba is not None:  # pragma: no branch
                         inline="always")(_comm)
     _magnus6_kernel = _jit(_magnus6_body)
     _product_kernel = _jit(_product_body)
+    _left_kernel = _jit(_left_body)
+    _trajectory_kernel = _jit(_trajectory_body)
 
 
 def _ro(X: np.ndarray) -> np.ndarray:
@@ -327,3 +367,57 @@ def ordered_product(F: np.ndarray) -> np.ndarray:
     if P:
         _product_kernel(F4, out, np.empty((P, (N + 1) // 2, n, n)))
     return out.reshape(lead + (n, n))
+
+
+def left_product(L: np.ndarray, R: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``L[p] @ R[p, q]`` for ``L (P, a, b)`` and ``R (P, m, b, c)``: ``(P, m, a, c)``.
+
+    ``out`` (optional) receives the result and may be a strided view of a larger array
+    (the lower block row of ``A``, say).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> L, R = rng.normal(size=(2, 3, 4)), rng.normal(size=(2, 5, 4, 6))
+    >>> bool(np.allclose(left_product(L, R), L[:, None] @ R))
+    True
+    """
+    _need_numba()
+    L, R = np.asarray(L, dtype=np.float64), np.asarray(R, dtype=np.float64)
+    if (L.ndim != 3 or R.ndim != 4 or R.shape[0] != L.shape[0]
+            or R.shape[2] != L.shape[2]):
+        raise ValueError(f"left_product needs L (P, a, b) and R (P, m, b, c), got "
+                         f"{L.shape} and {R.shape}")
+    shape = (R.shape[0], R.shape[1], L.shape[1], R.shape[3])
+    if out is None:
+        out = np.empty(shape)
+    elif out.shape != shape or out.dtype != np.float64 or not out.flags.writeable:
+        raise ValueError(f"left_product: out must be a writable float64 array {shape}")
+    _left_kernel(_ro(L), _ro(R), out)
+    return out
+
+
+def trajectory(G: np.ndarray, X0: np.ndarray, m: int) -> np.ndarray:
+    """``m`` states of a sequence of maps: ``X_0``, ``G_0 X_0``, ``G_1 G_0 X_0``, ...
+
+    ``G (P, >= m - 1, n, n)``, ``X0 (P, n, c)``; returns ``(P, m, n, c)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> G, X0 = rng.normal(size=(2, 3, 4, 4)), rng.normal(size=(2, 4, 2))
+    >>> X = trajectory(G, X0, 3)
+    >>> bool(np.allclose(X[:, 2], G[:, 1] @ G[:, 0] @ X0))
+    True
+    """
+    _need_numba()
+    G, X0 = np.asarray(G, dtype=np.float64), np.asarray(X0, dtype=np.float64)
+    P, n, c = X0.shape
+    if G.ndim != 4 or G.shape[0] != P or G.shape[2:] != (n, n) or G.shape[1] < m - 1 or m < 1:
+        raise ValueError(f"trajectory needs G (P, >= m - 1, n, n), X0 (P, n, c) and m >= 1, "
+                         f"got {G.shape}, {X0.shape} and m = {m}")
+    out = np.empty((P, m, n, c))
+    _trajectory_kernel(_ro(G), _ro(X0), out)
+    return out

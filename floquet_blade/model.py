@@ -29,6 +29,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
+from . import kernels
 from .aero import AeroModel, reversed_flow_edges, resolve_case
 from .blade import Case
 from .errors import CaseError, InputError
@@ -92,7 +93,8 @@ class _Assembler:
         if self._last is not None and self._last[0] == key:
             return self._last[1]
         n, Om = self.n, self.omega
-        out = np.zeros((len(self.cases), psi.size, 2 * n, 2 * n))
+        out = np.empty((len(self.cases), psi.size, 2 * n, 2 * n))
+        out[:, :, :n, :] = 0.0      # the upper block row [0, I]; the lower one is written below
         out[:, :, :n, n:] = np.eye(n)
         # [K / Om^2, C / Om] side by side: one product with M^-1 gives the lower block row
         scale = np.concatenate([np.full(n, -1.0 / Om ** 2), np.full(n, -1.0 / Om)])
@@ -106,12 +108,22 @@ class _Assembler:
             KC = np.einsum("pk,kmij->pmij", pw, KCp)
             KC += KC0
             if whole:  # the common case: straight into the lower block row
-                np.matmul(Minv[:, None], KC, out=out[:, :, n:, :])
+                _left_product(Minv, KC, out[:, :, n:, :])
             else:
-                out[idx, :, n:, :] = Minv[:, None] @ KC
+                out[idx, :, n:, :] = _left_product(Minv, KC)
         out.setflags(write=False)  # shared with the cache: read-only, never copied
         self._last = (key, out)
         return out
+
+
+def _left_product(Minv: np.ndarray, KC: np.ndarray, out: np.ndarray | None = None):
+    """``Minv[p] @ KC[p, m]``: compiled (``kernels.left_product``, no BLAS: threads of one
+    process do not contend) when the kernels are on, else ``numpy.matmul``."""
+    if kernels.enabled():
+        return kernels.left_product(Minv, KC, out)
+    if out is None:
+        return Minv[:, None] @ KC
+    return np.matmul(Minv[:, None], KC, out=out)
 
 
 def build_system(case: Case, mu: float | None = None, kappa: float | None = None, *,

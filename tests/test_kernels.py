@@ -200,3 +200,47 @@ def test_switched_off_kernels_are_not_called(monkeypatch):
     monkeypatch.delenv(kernels.ENV)
     with pytest.raises(AssertionError, match="switched off"):
         fb.floquet_batch(mathieu([0.1]), np.pi, n=2, steps=32)
+
+
+# ----------------------------------------------------------------------------------------
+# left_product, trajectory
+def test_left_product_into_a_strided_view():
+    """Written straight into the lower block row of a larger array, as the blade sampler
+    does; the rest of the array is left alone."""
+    rng = np.random.default_rng(4)
+    L, R = rng.normal(size=(3, 4, 4)), rng.normal(size=(3, 7, 4, 8))
+    big = np.full((3, 7, 8, 8), 5.0)
+    kernels.left_product(L, R, big[:, :, 4:, :])
+    assert rel_fro(big[:, :, 4:, :], L[:, None] @ R).max() < 1e-15
+    assert np.all(big[:, :, :4, :] == 5.0)
+
+
+def test_left_product_rejects_mismatched_shapes():
+    with pytest.raises(ValueError, match=r"L \(P, a, b\) and R \(P, m, b, c\)"):
+        kernels.left_product(np.zeros((2, 3, 4)), np.zeros((2, 5, 3, 6)))
+    with pytest.raises(ValueError, match="writable float64"):
+        kernels.left_product(np.zeros((2, 3, 4)), np.zeros((2, 5, 4, 6)), np.zeros((2, 5, 3)))
+
+
+def test_trajectory_equals_the_explicit_sequence():
+    rng = np.random.default_rng(6)
+    G, X0 = np.eye(5) + 0.2 * rng.normal(size=(4, 9, 5, 5)), rng.normal(size=(4, 5, 3))
+    X = kernels.trajectory(G, X0, 10)
+    want = X0
+    for i in range(10):
+        assert rel_fro(X[:, i], want).max() < 1e-14
+        if i < 9:
+            want = G[:, i] @ want
+    with pytest.raises(ValueError, match=r"m >= 1"):
+        kernels.trajectory(G, X0, 11)
+
+
+def test_floquet_modes_same_with_and_without_kernels(monkeypatch):
+    """Floquet modes go through ``trajectory``: the periodic parts agree to rounding."""
+    sys = fb.PeriodicSystem(lambda t: np.array([[0.0, 1.0], [-(2 - 0.4 * np.cos(2 * t)), -0.1]]),
+                            np.pi)
+    on = fb.floquet(sys, steps=64).modes()
+    monkeypatch.setenv(kernels.ENV, "0")
+    off = fb.floquet(sys, steps=64).modes()
+    assert np.allclose(on.periodic, off.periodic, rtol=1e-12, atol=1e-13)
+    assert np.array_equal(on.harmonic_numbers, off.harmonic_numbers)
