@@ -729,10 +729,16 @@ def _check_steps(steps) -> int | None:
     return int(steps)
 
 
-def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float) -> int:
-    """A first step count from the spectral radius and harmonic content of sampled A."""
+def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float,
+                   balance: np.ndarray | None = None) -> int:
+    """A first step count from the spectral radius and harmonic content of sampled A.
+
+    ``balance`` (the diagonal of :func:`_balance`, optional) gives a cheap upper bound on
+    the spectral radius, ``rho(A) <= ||(D^-1 A D)^16||_1^(1/16)`` (four squarings); when
+    the step count that bound implies is no more than the harmonic one, the eigenvalues
+    are not needed (the result is the same).
+    """
     sub = sample[..., :: max(1, sample.shape[-3] // 4), :, :]  # 4 azimuths suffice for a guess
-    rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
     # harmonic content: highest significant harmonic of the sampled entries
     m = sample.shape[-3]
     spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
@@ -740,9 +746,25 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
     sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
     K = int(sig.max()) if sig.size else 0
     scale = (rtol / DEFAULT_RTOL) ** (1.0 / meth.order)
-    h = meth.h_rho * scale / max(rho, 2 * np.pi * K / period, 1e-12)
-    N = int(np.ceil(period / h))
-    return int(min(max(16, 4 * K, N), MAX_STEPS))
+
+    def steps_for(rho):
+        h = meth.h_rho * scale / max(rho, 2 * np.pi * K / period, 1e-12)
+        return int(min(max(16, 4 * K, int(np.ceil(period / h))), MAX_STEPS))
+
+    if balance is not None and sub.size:
+        d = np.asarray(balance)[..., None, :, :]                   # (..., 1, 1, n)
+        X = sub * (d / np.swapaxes(d, -1, -2))
+        norm1 = np.abs(X).sum(axis=-2).max(axis=-1)
+        with np.errstate(all="ignore"):
+            X = X / np.where(norm1 > 0, norm1, 1.0)[..., None, None]
+            for _ in range(4):
+                X = X @ X
+            bound = norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
+        bound = float(np.max(bound)) * (1.0 + 1e-10)  # (round-off of the powers)
+        if np.isfinite(bound) and steps_for(bound) == steps_for(0.0):
+            return steps_for(0.0)                                   # rho <= bound
+    rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
+    return steps_for(rho)
 
 
 #: intervals of the composite Gauss rule for the trace integral of floquet_batch
@@ -890,12 +912,13 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
         nfev += 64
         P = batch if batch is not None else (probe.shape[0] if probe.ndim == 4 else 1)
         max_steps = min(max_steps, _memory_steps(n, P))
-        N1 = min(_initial_steps(probe, T, meth, rtol), max_steps)
+        scale = _balance(probe)
+        N1 = min(_initial_steps(probe, T, meth, rtol, scale), max_steps)
     else:
         probe = sampler(t0 + T * np.arange(16) / 16)
         nfev += 16
         N1 = steps
-    scale = _balance(probe)
+        scale = _balance(probe)
     block = _block_steps(probe.shape[0] if probe.ndim == 4 else 1, n)
 
     def compute(N):

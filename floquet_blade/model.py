@@ -333,7 +333,8 @@ def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K
     scale), summed per kind and normalised. This names a mode after the structural
     coordinates it deforms: a torsion mode that drags a lot of flap *motion* along through
     the aerodynamic lift still stores most of its strain energy in twist. A vector without
-    displacement (``q = 0``) is classified by its kinetic scale ``Omega^2 M_ii |dq_i/dpsi|^2``.
+    displacement (``q = 0``, relative to its own energy) is classified by its kinetic scale
+    ``Omega^2 M_ii |dq_i/dpsi|^2``. Each vector is classified on its own.
 
     Parameters
     ----------
@@ -363,8 +364,8 @@ def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K
     Md = np.abs(np.diag(np.asarray(M, float)))
     e = Kd * np.abs(q) ** 2
     ek = omega ** 2 * Md * np.abs(qd) ** 2
-    scale = np.max(e.sum(axis=-1, keepdims=True) + ek.sum(axis=-1, keepdims=True), initial=0.0)
-    none = e.sum(axis=-1, keepdims=True) <= 1e-14 * max(scale, 1e-300)
+    scale = e.sum(axis=-1, keepdims=True) + ek.sum(axis=-1, keepdims=True)  # per vector
+    none = e.sum(axis=-1, keepdims=True) <= 1e-14 * np.maximum(scale, 1e-300)
     e = np.where(none, ek, e)
     kinds = np.asarray(kinds)
     out = np.stack([e[..., kinds == k].sum(axis=-1) for k in KINDS], axis=-1)

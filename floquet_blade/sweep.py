@@ -386,49 +386,86 @@ def _axis_label(name: str, inputs: Mapping[str, Any] | None = None) -> str:
     return f"{name} ({unit})" if unit and unit != "-" else name
 
 
-def _kind_share(v: np.ndarray, kinds: tuple[str, ...], weights) -> float:
-    """Torsion share of state vector ``v = [q, dq/dpsi]`` (as ``model.mode_kind_shares``)."""
+def _kind_shares(v: np.ndarray, kinds: tuple[str, ...], weights) -> np.ndarray:
+    """Torsion shares of state vectors ``v (P, 2n) = [q, dq/dpsi]`` (as
+    ``model.mode_kind_shares``; without the structure's weights, by ``|q|^2``)."""
     if weights is not None:
         from .model import mode_kind_shares
 
         Ms, Ks, omega = weights
-        return float(mode_kind_shares(v, kinds, Ms, Ks, omega)[1])
-    e = np.abs(v[: len(kinds)]) ** 2
+        return np.asarray(mode_kind_shares(v, kinds, Ms, Ks, omega))[..., 1]
+    e = np.abs(v[..., : len(kinds)]) ** 2
     tors = np.array([kd == "torsion" for kd in kinds])
-    return float(e[tors].sum() / e.sum()) if e.sum() > 0 else math.nan
+    tot = e.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(tot > 0, e[..., tors].sum(axis=-1) / np.where(tot > 0, tot, 1.0),
+                        np.nan)
 
 
 def _fill(rec, j: int, res, kinds, nmax: int, weights=None) -> None:
-    mult = np.asarray(res.multipliers, dtype=complex).ravel()
-    expo = np.asarray(res.exponents, dtype=complex).ravel()
-    rec["n"][j] = mult.size
-    rec["multipliers"][j, : mult.size] = mult
-    rec["spectral_radius"][j] = float(res.spectral_radius)
-    k = int(np.argmax(expo.real))
-    rec["max_real_exponent"][j] = float(expo[k].real)
-    rec["frequency"][j] = float(abs(expo[k].imag))
-    status = getattr(res, "status", 0)
-    rec["status"][j] = "ok" if status in (0, "ok") else "inaccurate"
-    msg = getattr(res, "message", "") or ""
-    if rec["status"][j] != "ok" and msg:
-        rec["error"][j] = str(msg)
-    if kinds is not None:
+    """Record one point's result (see :func:`_fill_all`)."""
+    _fill_all(rec, [(j, res)], kinds, nmax, weights)
+
+
+def _mode_vector(res, k: int, mult: np.ndarray) -> np.ndarray:
+    """The least-stable mode's state vector (``k`` its index in ``res.multipliers``)."""
+    ms = getattr(res, "mode_mean_square", None)
+    if ms is not None:  # averaged over the revolution, as fb.analyze does
+        return np.sqrt(np.asarray(ms)[k])
+    V = getattr(res, "eigenvectors", None)
+    if V is not None:  # columns in the order of res.multipliers
+        return np.asarray(V)[:, k]
+    w, V = np.linalg.eig(np.asarray(res.monodromy))
+    return V[:, int(np.argmin(np.abs(w - mult[k])))]
+
+
+def _fill_all(rec, pairs, kinds, nmax: int, weights=None) -> None:
+    """Record the results ``pairs = [(j, res), ...]`` of a batch; the mode kinds of all of
+    them in one vectorized call."""
+    vecs = []
+    for j, res in pairs:
         try:
-            V = getattr(res, "eigenvectors", None)
-            ms = getattr(res, "mode_mean_square", None)
-            if ms is not None:  # averaged over the revolution, as fb.analyze does
-                v = np.sqrt(np.asarray(ms)[k])
-            elif V is not None:  # columns in the order of res.multipliers
-                v = np.asarray(V)[:, k]
-            else:
-                w, V = np.linalg.eig(np.asarray(res.monodromy))
-                v = V[:, int(np.argmin(np.abs(w - mult[k])))]
-            share = _kind_share(v, kinds, weights)
-            rec["torsion_share"][j] = share
-            rec["kind"][j] = "torsion" if share > 0.5 else "bending"
-        except Exception as exc:  # noqa: BLE001 - the multipliers are still valid
-            rec["kind"][j] = ""
-            rec["error"][j] = f"mode kind not determined: {_error_text(exc)}"
+            mult = np.asarray(res.multipliers, dtype=complex).ravel()
+            expo = np.asarray(res.exponents, dtype=complex).ravel()
+            rec["n"][j] = mult.size
+            rec["multipliers"][j, : mult.size] = mult
+            rec["spectral_radius"][j] = float(res.spectral_radius)
+            k = int(np.argmax(expo.real))
+            rec["max_real_exponent"][j] = float(expo[k].real)
+            rec["frequency"][j] = float(abs(expo[k].imag))
+            status = getattr(res, "status", 0)
+            rec["status"][j] = "ok" if status in (0, "ok") else "inaccurate"
+            msg = getattr(res, "message", "") or ""
+            if rec["status"][j] != "ok" and msg:
+                rec["error"][j] = str(msg)
+        except Exception as exc:
+            rec["error"][j] = _error_text(exc)
+            rec["status"][j] = "error"
+            continue
+        if kinds is not None:
+            try:
+                vecs.append((j, _mode_vector(res, k, mult)))
+            except Exception as exc:  # noqa: BLE001 - the multipliers are still valid
+                rec["kind"][j] = ""
+                rec["error"][j] = f"mode kind not determined: {_error_text(exc)}"
+    if not vecs:
+        return
+    try:
+        js = [j for j, _ in vecs]
+        shares = _kind_shares(np.stack([v for _, v in vecs]), kinds, weights)
+    except Exception:  # noqa: BLE001 - one odd vector: classify them one by one
+        for j, v in vecs:
+            try:
+                share = float(_kind_shares(v[None], kinds, weights)[0])
+                rec["torsion_share"][j] = share
+                rec["kind"][j] = "torsion" if share > 0.5 else "bending"
+            except Exception as exc:  # noqa: BLE001
+                rec["kind"][j] = ""
+                rec["error"][j] = f"mode kind not determined: {_error_text(exc)}"
+        return
+    for j, share in zip(js, shares):
+        rec["torsion_share"][j] = float(share)
+        rec["kind"][j] = "torsion" if share > 0.5 else "bending"
 
 
 def _frozen(rec, js: list[int], system: _System, nf: int) -> None:
@@ -472,12 +509,7 @@ def _integrate(rec, js: list[int], system: _System, spec: _Spec, nmax: int) -> N
             except Exception as exc:
                 rec["error"][j] = _error_text(exc)
                 rec["status"][j] = "error"
-    for j, res in pairs:
-        try:
-            _fill(rec, j, res, system.kinds, nmax, system.weights)
-        except Exception as exc:
-            rec["error"][j] = _error_text(exc)
-            rec["status"][j] = "error"
+    _fill_all(rec, pairs, system.kinds, nmax, system.weights)
 
 
 _ALLOCATOR_TUNED: bool | None = None

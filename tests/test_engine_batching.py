@@ -499,3 +499,28 @@ def test_monodromy_factors_do_not_depend_on_step_blocks(monkeypatch, method, edg
 
     Fo, _, _ = fq.monodromy_factors(one, T, 300, method, edges, 0.0, scale[7:8])
     assert np.array_equal(Fo[0], ref[7])
+
+
+# ----------------------------------------------------------------------------------------
+# the first step guess: the balanced-norm shortcut gives the same count
+@pytest.mark.parametrize("mu", [0.0, 0.1, 0.6, 1.2])
+def test_initial_steps_shortcut_gives_the_same_count(mu, monkeypatch):
+    """rho(A) <= ||(D^-1 A D)^16||_1^(1/16): when that bound already implies no more steps
+    than the harmonic content does, the eigenvalues are skipped; the count must be the
+    same as with them (low mu: the spectral radius decides; reversed flow: the harmonics
+    do, and the eigenvalues are skipped)."""
+    from floquet_blade import model
+    case = fb.load_case("uniform").with_(bending_modes=2, torsion_modes=1)
+    bb = model.build_batch(case.with_(mu=mu), [{"kappa": k} for k in (0.3, 0.5, 0.7)])
+    probe = np.asarray(bb.A_batch(2 * np.pi * np.arange(64) / 64))
+    meth = fq.METHODS["magnus6"]
+    full = fq._initial_steps(probe, 2 * np.pi, meth, 1e-4)
+    calls = []
+    real = np.linalg.eigvals
+    monkeypatch.setattr(np.linalg, "eigvals", lambda a: calls.append(1) or real(a))
+    fast = fq._initial_steps(probe, 2 * np.pi, meth, 1e-4, fq._balance(probe))
+    assert fast == full
+    if mu == 0.0:   # constant A: only the spectral radius can set the count
+        assert calls
+    if mu == 1.2:   # reversed flow: the harmonic content sets it, no eigenvalues needed
+        assert not calls

@@ -277,6 +277,21 @@ def test_mode_kind_shares_of_pure_coordinates():
                                [[1, 0], [0, 1], [0.25, 0.75]])
 
 
+def test_mode_kind_shares_classify_each_vector_on_its_own():
+    """A map classifies all its points in one call: a vector's kind must not depend on the
+    others. A pure-velocity torsion vector (q = 0: classified by its kinetic scale) beside
+    a vector 1e20 times larger keeps its own answer."""
+    kinds = ("bending", "torsion")
+    M, K = np.eye(2), np.diag([1.0, 3.0])
+    small = np.array([0.0, 0.0, 0.0, 1.0])
+    big = np.array([1e10, 0.0, 0.0, 0.0])
+    alone = mode_kind_shares(small, kinds, M, K, 1.0)
+    together = mode_kind_shares(np.stack([small, big]), kinds, M, K, 1.0)
+    np.testing.assert_allclose(alone, [0.0, 1.0])
+    np.testing.assert_array_equal(together[0], alone)
+    np.testing.assert_allclose(together[1], [1.0, 0.0])
+
+
 @pytest.mark.parametrize("kw,field", [(dict(mu=-0.2), "flight.mu"), (dict(kappa=0.9),
                                                                         "aero.kappa")])
 def test_bad_overrides(uniform, kw, field):
