@@ -2,14 +2,16 @@
 
 Measures, in the same run:
 
-1. the map in-process (batched: one ``build_batch`` + ``floquet_batch`` per mu row);
+1. the map in-process on one thread (``workers=1``; batched: one ``build_batch`` +
+   ``floquet_batch`` per mu row), and with the library default (in-process, one thread
+   per usable CPU);
 2. the baseline: a per-point loop of ``fb.floquet(fb.build_system(case, mu, kappa),
    method="scipy")`` (``scipy.integrate.solve_ivp``, DOP853, the engine's reference
    tolerances), timed on a sample of points spread over the grid and extrapolated to the
    grid; the sample's spectral radii are compared with the map's;
-3. the same map on threads and on local processes of this machine (the ``map`` command's
-   default), and on a Dask ``LocalCluster`` of 1, 2, ... worker processes (one thread
-   each), after a warm-up so that workers have imported the library.
+3. the same map on local processes of this machine, and on a Dask ``LocalCluster`` of
+   1, 2, ... worker processes (one thread each), after a warm-up so that workers have
+   imported the library.
 
 Prints the times and the ratios: batched speed-up over the per-point scipy loop, and the
 Dask speed-up per worker count. Time numpy with ``OPENBLAS_CORETYPE`` and
@@ -38,8 +40,10 @@ import numpy as np
 
 import floquet_blade as fb
 from floquet_blade.errors import AccuracyWarning
+from floquet_blade import kernels
 from floquet_blade.floquet import floquet
 from floquet_blade.model import build_system
+from floquet_blade.sweep import usable_cpus
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_CASE = HERE.parent / "cases" / "ch34.toml"
@@ -93,13 +97,17 @@ def main(argv=None) -> int:
           f"{os.cpu_count()} CPUs")
 
     fb.generalized(case)  # the structure is shared by every point (cached)
-    fb.stability_map(case, mu=mu[:1], kappa=kappa[:2], **opts)  # warm-up (imports, caches)
+    # warm-up (imports, caches, the compiled kernels loaded from numba's cache)
+    fb.stability_map(case, mu=mu[:2], kappa=kappa[:2], **opts)
+    print(f"compiled kernels: {'on' if kernels.enabled() else 'off'} "
+          f"(numba {'installed' if kernels.available() else 'not installed'}; "
+          f"{kernels.ENV}=0 switches them off)")
 
     t = time.perf_counter()
-    m = fb.stability_map(case, mu=mu, kappa=kappa, **opts)
+    m = fb.stability_map(case, mu=mu, kappa=kappa, workers=1, **opts)
     t_map = time.perf_counter() - t
     per_pt = t_map / m.spectral_radius.size
-    print(f"\nin-process map:   {t_map:8.2f} s  ({1e3 * per_pt:.2f} ms/point; "
+    print(f"\nin-process map, 1 thread:   {t_map:8.2f} s  ({1e3 * per_pt:.2f} ms/point; "
           f"{int(m.stable.sum())} stable, {int(m.failed.sum())} failed, "
           f"{int((m.status == 'inaccurate').sum())} flagged inaccurate)")
 
@@ -119,17 +127,18 @@ def main(argv=None) -> int:
     print(f"per-point scipy loop (extrapolated from {len(idx)} points): {t_loop:8.1f} s")
     print(f"largest relative difference of the spectral radius, map vs scipy: {max(devs):.2e}")
 
-    rows = [("in-process batched map", t_map, t_loop / t_map)]
-    nthr = os.cpu_count() or 1
+    rows = [("in-process, 1 thread (`workers=1`)", t_map, t_loop / t_map)]
+    nthr = usable_cpus()
+    t_thr = None
     if nthr > 1:
         t = time.perf_counter()
-        mt = fb.stability_map(case, executor="threads", workers=nthr, mu=mu, kappa=kappa, **opts)
+        mt = fb.stability_map(case, mu=mu, kappa=kappa, **opts)  # the library default
         t_thr = time.perf_counter() - t
         same = np.array_equal(mt.spectral_radius, m.spectral_radius, equal_nan=True)
-        print(f"in-process, {nthr} threads: {t_thr:8.2f} s  (same map: {same})")
-        rows.append((f"in-process, {nthr} threads", t_thr, t_loop / t_thr))
-        # local processes (the `map` command's default): numpy's stacked matrix products
-        # hold the GIL, so processes, not threads, use both cores
+        print(f"in-process, {nthr} threads (the default): {t_thr:8.2f} s  (same map: {same})")
+        rows.append((f"in-process, {nthr} threads (the library default)", t_thr,
+                     t_loop / t_thr))
+        # local processes
         fb.stability_map(case, executor="processes", workers=nthr, mu=mu[:nthr],
                          kappa=kappa[:2], **opts)  # (pool start-up is part of the timing)
         t = time.perf_counter()
@@ -138,7 +147,7 @@ def main(argv=None) -> int:
         t_proc = time.perf_counter() - t
         same = np.array_equal(mp.spectral_radius, m.spectral_radius, equal_nan=True)
         print(f"{nthr} local processes: {t_proc:8.2f} s  (same map: {same})")
-        rows.append((f"{nthr} local processes (`map` default)", t_proc, t_loop / t_proc))
+        rows.append((f"{nthr} local processes", t_proc, t_loop / t_proc))
     workers = [int(w) for w in args.workers.split(",") if int(w) > 0]
     dask_times = {}
     if workers:
@@ -167,9 +176,9 @@ def main(argv=None) -> int:
                 continue
             print(f"Dask speed-up {min(dask_times)} -> {w} workers: {base / tt:.2f}x "
                   f"(ideal {w / min(dask_times):.0f}x)")
-    print(f"ratio batched / per-point scipy loop: {t_loop / t_map:.0f}x (goal >= 50x); "
-          f"fastest run {min(r[1] for r in rows):.1f} s, one process on one core "
-          f"{t_map:.1f} s (goal < 20 s)")
+    inproc = t_thr if t_thr is not None else t_map
+    print(f"ratio batched (1 thread) / per-point scipy loop: {t_loop / t_map:.0f}x (goal >= 50x); "
+          f"in-process with the library defaults {inproc:.1f} s (goal < 20 s)")
     return 0
 
 

@@ -675,14 +675,24 @@ class _InProcess(cf.Executor):
         return f
 
 
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
 def _make_executor(executor, workers: int | None, retries: int):
     """(executor, pending limit, closer) from the user's ``executor`` argument."""
-    ncpu = os.cpu_count() or 1
-    if executor is None or executor in ("inprocess", "in-process", "serial"):
+    ncpu = usable_cpus()
+    if executor == "serial" or (executor in (None, "inprocess", "in-process", "threads")
+                                and (workers or ncpu) <= 1):
         return _InProcess(), 1, lambda: None
-    if executor == "threads":
+    if executor in (None, "inprocess", "in-process", "threads"):
+        # in this process, on threads: the compiled kernels and LAPACK release the GIL
         n = workers or ncpu
-        ex = cf.ThreadPoolExecutor(max_workers=n)
+        ex = cf.ThreadPoolExecutor(max_workers=n, thread_name_prefix="floquet_blade")
         return ex, 2 * n, lambda: ex.shutdown(wait=True, cancel_futures=True)
     if executor == "processes":
         n = workers or ncpu
@@ -789,8 +799,10 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         PeriodicSystem`` (any periodic system; the factory must be picklable for process or
         Dask executors).
     executor : None, str, Executor or dask Client
-        ``None``: in-process, one batch after the other. ``"threads"``: in-process on
-        ``workers`` threads (numpy releases the GIL in its kernels). ``"processes"``: a local
+        ``None`` (or ``"threads"``): in this process, on ``workers`` threads (default: one
+        per usable CPU; ``workers=1`` or ``"serial"``: one batch after the other on the
+        calling thread). The compiled kernels (:mod:`floquet_blade.kernels`) and LAPACK
+        release the GIL, so threads use the cores. ``"processes"``: a local
         :class:`~concurrent.futures.ProcessPoolExecutor` (``workers`` processes).
         ``"dask"``: a :class:`dask.distributed.LocalCluster` of ``workers`` processes,
         closed at the end. ``"tcp://host:port"``: a running Dask scheduler. Also any
@@ -822,8 +834,8 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         Azimuths per period of the frozen-azimuth check (plus both sides of every step
         edge, e.g. the reversed-flow boundaries); 0 skips it (``frozen_max_real`` NaN).
     workers : int, optional
-        Worker count for ``"threads"``, ``"processes"`` and ``"dask"`` (default: the CPU
-        count).
+        Threads in-process, or the worker count of ``"processes"`` and ``"dask"``
+        (default: the usable CPU count).
     max_pending : int, optional
         Batches in flight at once (default: twice the worker count).
     **axes : array_like
@@ -919,6 +931,7 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
     bar = _progress_bar(progress, total, int(done.sum()))
     pending: dict[cf.Future, np.ndarray] = {}
     t0 = time.perf_counter()
+    stopped = True
     try:
         it = iter(todo)
         exhausted = False
@@ -948,12 +961,15 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
                 _merge(grid, done, rec)
                 if bar is not None:
                     bar.update(idx.size)
+        stopped = False
     finally:
         for f in pending:
             f.cancel()
         if bar is not None:
             bar.close()
-        close()
+        close()  # waits for the batches already running
+        if stopped and store is not None:  # Ctrl-C or the like: keep every finished batch
+            _save_finished(store, pending)
     elapsed = time.perf_counter() - t0
 
     from . import __version__
@@ -962,6 +978,16 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
                                 info={"elapsed_s": elapsed, "executor": _executor_name(executor),
                                       "batch_size": int(batch_size), "checkpoint_key":
                                       store.key if store is not None else ""})
+
+
+def _save_finished(store: "_Store", pending: dict) -> None:
+    """Write the batches among ``pending`` that finished (after a stop), ignoring the rest."""
+    for f in pending:
+        try:
+            if f.done() and not f.cancelled() and f.exception(timeout=0) is None:
+                store.write(f.result(timeout=0))
+        except BaseException:  # noqa: BLE001 - saving is best effort while stopping
+            continue
 
 
 def _executor_name(executor) -> str:

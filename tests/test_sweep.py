@@ -195,6 +195,25 @@ def test_csv_has_one_row_per_point(tmp_path):
     assert (tmp_path / "m.csv").read_text() == text
 
 
+def test_interrupted_threaded_sweep_keeps_every_finished_batch(tmp_path):
+    """On threads (the in-process default) batches run side by side: a stop in one must
+    not lose the others that finished. The resumed sweep computes exactly the points of
+    the batches not written, and gives the full map."""
+    grid = dict(a=np.linspace(0.2, 3.0, 6), q=np.array([0.3, 0.9, 1.5]))  # 18 points
+    opts = dict(progress=False, batch_size=3, workers=2, **STEPS)
+    full = fb.stability_map(Counting(), **grid, **opts)
+    first = Counting(stop_after=10)
+    with pytest.raises(KeyboardInterrupt):
+        fb.stability_map(first, **grid, out=tmp_path, **opts)
+    written = sum(np.load(f)["index"].size for f in tmp_path.glob("*/*.npz"))
+    assert written >= 6                      # at least the batches done before the stop
+    second = Counting()
+    resumed = fb.stability_map(second, **grid, out=tmp_path, **opts)
+    assert len(second.calls) == 18 - written
+    assert len(set(second.calls)) == len(second.calls)
+    assert resumed.equals(full)
+
+
 class Counting:
     """Factory that counts its calls and interrupts the sweep after ``stop_after`` calls."""
 
@@ -211,7 +230,8 @@ class Counting:
 
 def test_interrupted_sweep_resumes_without_recomputing(tmp_path):
     grid = dict(a=np.linspace(0.2, 3.0, 6), q=np.array([0.3, 0.9, 1.5]))  # 18 points
-    opts = dict(progress=False, batch_size=4, **STEPS)
+    # one batch after the other (workers=1), so that the interruption falls at a known point
+    opts = dict(progress=False, batch_size=4, workers=1, **STEPS)
     full = fb.stability_map(Counting(), **grid, **opts)
 
     first = Counting(stop_after=8)  # two batches of 4 finish, the third is interrupted

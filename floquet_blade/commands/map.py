@@ -17,7 +17,6 @@ Writes ``<name>-map.nc`` (netCDF, :meth:`MapResult.load`), ``<name>-map.png`` an
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
 import time
@@ -185,14 +184,15 @@ def run(args: argparse.Namespace) -> int:
     elif args.processes is not None:
         executor, workers = "processes", args.processes
     elif args.threads is not None:  # in this process (--threads 1: one batch after the other)
-        executor, workers = ("threads", args.threads) if args.threads > 1 else (None, None)
-    else:  # every core, on local processes: numpy's small matrix products hold the GIL, so
-        # threads of one process gain only 1.2-1.5x on 2 cores, processes 1.9x (docs/maps.md)
-        ncpu = os.cpu_count() or 1
-        executor, workers = ("processes", ncpu) if ncpu > 1 else (None, None)
+        executor, workers = None, args.threads
+    else:  # every core, on local processes: 8 % faster than the library's in-process
+        # threads on 2 cores (16.7 s against 18.2 s for the 101 x 101 CH-34 map, docs/maps.md)
+        ncpu = sweep.usable_cpus()
+        executor, workers = ("processes", ncpu) if ncpu > 1 else (None, 1)
     shape = " x ".join(f"{len(v)} {k}" for k, v in axes.items())
+    where = executor or (f"this process, {workers or sweep.usable_cpus()} thread(s)")
     print(f"floquet-blade map: {case.name}: {shape} = {int(np.prod([len(v) for v in axes.values()]))} "
-          f"points on {executor or 'this process'}", file=sys.stderr)
+          f"points on {where}", file=sys.stderr)
     t0 = time.perf_counter()
     result = sweep.stability_map(
         case, executor=executor, out=store, resume=not args.restart, batch_size=args.batch_size,
