@@ -105,7 +105,7 @@ def _magnus6(sampler, grid, scale=None):
     N = h.size
     A = sampler(_nodes(grid, _GL3))
     A = A.reshape(A.shape[:-3] + (N, 3) + A.shape[-2:])
-    if kernels.enabled() and np.isrealobj(A):  # the same formulas, compiled (kernels.py)
+    if kernels.enabled(A.shape[-1]) and np.isrealobj(A):  # the same formulas, compiled
         return kernels.magnus6_factors(A, h, scale), 3 * N
     A1, A2, A3 = A[..., 0, :, :], A[..., 1, :, :], A[..., 2, :, :]
     hh = h[:, None, None]
@@ -168,7 +168,8 @@ DEFAULT_CHUNKS = 256
 # -------------------------------------------------------------------------------------------
 def _ordered_product(F: np.ndarray) -> np.ndarray:
     """``F[..., N-1] @ ... @ F[..., 0]`` by pairwise (tree) reduction, batched."""
-    if kernels.enabled() and np.isrealobj(F) and F.shape[-3] > 1:
+    if (kernels.enabled(F.shape[-1], kernels.MAX_STATES_PRODUCT) and np.isrealobj(F)
+            and F.shape[-3] > 1):
         return kernels.ordered_product(F)
     while F.shape[-3] > 1:
         N = F.shape[-3]
@@ -623,7 +624,7 @@ def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
         seg = F[..., idx, :, :]  # (..., segments, L, n, n)
         G[..., sel, :, :] = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]
     X = np.concatenate([V.real, V.imag], axis=-1)
-    if kernels.enabled() and np.isrealobj(G):
+    if kernels.enabled(n) and np.isrealobj(G):
         lead = X.shape[:-2]
         out = kernels.trajectory(G.reshape((-1,) + G.shape[-3:]),
                                  X.reshape((-1,) + X.shape[-2:]), take.size)

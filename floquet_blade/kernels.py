@@ -56,9 +56,20 @@ def available() -> bool:
     return _numba is not None
 
 
-def enabled() -> bool:
-    """Whether the compiled kernels are used (numba present and not switched off)."""
-    return _numba is not None and os.environ.get(ENV, "1").strip() != "0"
+#: the largest state count the kernels are used for: their tiles of small matrices beat
+#: one OpenBLAS call per matrix up to about 16 states for the Magnus steps (3x at 8, 1.3x
+#: at 16, 0.6x at 32 on one thread) and up to about 10 for plain products; larger
+#: matrices go to numpy/OpenBLAS, which then also contends less between threads
+MAX_STATES = 16
+MAX_STATES_PRODUCT = 10
+
+
+def enabled(n: int | None = None, limit: int = MAX_STATES) -> bool:
+    """Whether the compiled kernels are used (numba present and not switched off), for
+    systems of ``n`` states when given (``n <= limit``)."""
+    if _numba is None or os.environ.get(ENV, "1").strip() == "0":
+        return False
+    return n is None or n <= limit
 
 
 # -------------------------------------------------------------------------------------------

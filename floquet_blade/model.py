@@ -119,7 +119,7 @@ class _Assembler:
 def _left_product(Minv: np.ndarray, KC: np.ndarray, out: np.ndarray | None = None):
     """``Minv[p] @ KC[p, m]``: compiled (``kernels.left_product``, no BLAS: threads of one
     process do not contend) when the kernels are on, else ``numpy.matmul``."""
-    if kernels.enabled():
+    if kernels.enabled(Minv.shape[-1]):
         return kernels.left_product(Minv, KC, out)
     if out is None:
         return Minv[:, None] @ KC

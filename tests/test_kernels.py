@@ -244,3 +244,19 @@ def test_floquet_modes_same_with_and_without_kernels(monkeypatch):
     off = fb.floquet(sys, steps=64).modes()
     assert np.allclose(on.periodic, off.periodic, rtol=1e-12, atol=1e-13)
     assert np.array_equal(on.harmonic_numbers, off.harmonic_numbers)
+
+
+def test_large_systems_use_numpy(monkeypatch):
+    """Above MAX_STATES (one OpenBLAS call per matrix is then faster) the numpy path runs;
+    its result is the uncoupled oscillators' exact multipliers exp(+-i w T)."""
+    def boom(*a, **k):
+        raise AssertionError("kernel called for a large system")
+    monkeypatch.setattr(kernels, "magnus6_factors", boom)
+    monkeypatch.setattr(kernels, "ordered_product", boom)
+    n2 = (kernels.MAX_STATES + 2) // 2
+    w = np.linspace(0.5, 2.0, n2)
+    A = np.block([[np.zeros((n2, n2)), np.eye(n2)], [-np.diag(w ** 2), np.zeros((n2, n2))]])
+    res = fb.floquet(lambda t: A, 2 * np.pi, steps=128)
+    want = np.exp(1j * np.concatenate([w, -w]) * 2 * np.pi)
+    got = np.asarray(res.multipliers)
+    assert all(np.min(np.abs(got - z)) < 1e-9 for z in want)
