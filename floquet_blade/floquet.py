@@ -795,10 +795,14 @@ def _balance(sample: np.ndarray) -> np.ndarray | None:
         return None
     flat = mean.reshape((-1,) + mean.shape[-2:])
     out = np.ones(flat.shape[:-1])
+    # LAPACK's gebal directly (what scipy.linalg.matrix_balance calls; with permute=False
+    # its scaling vector is the diagonal), without the wrapper's per-call overhead
+    gebal = scipy.linalg.get_lapack_funcs("gebal", (flat,))
     for i, M in enumerate(flat):
         if M.any():
-            _B, (d, _perm) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
-            out[i] = d
+            _B, _lo, _hi, d, info = gebal(M, scale=1, permute=0)
+            if info == 0:
+                out[i] = d
     return out.reshape(mean.shape[:-2] + (1, mean.shape[-1]))
 
 
