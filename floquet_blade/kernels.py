@@ -1,4 +1,4 @@
-"""Compiled kernels (numba) for the fixed-step engine's two hot loops.
+"""Compiled kernels (numba) for the hot loops of the fixed-step engine and of a map.
 
 * :func:`magnus6_factors`: the step factors of the sixth-order Magnus method, from the
   samples of ``A`` at the three Gauss nodes of every step: the Magnus exponent, its
@@ -12,18 +12,20 @@
 
 Why compiled: the map of a blade is made of millions of products of 10 x 10 matrices.
 ``numpy.matmul`` does them one OpenBLAS ``dgemm`` call each; that is fast on one thread,
-but two threads of one process calling ``dgemm`` at the same time run slower together
-than one alone (OpenBLAS serializes them internally), so threads gained nothing. The
+but two threads of one process calling ``dgemm`` on small matrices at the same time run
+slower together than one alone (measured: 0.45-0.55x; ``matmul`` itself releases the GIL),
+so threads gained little. The
 kernels release the GIL, call no BLAS, and compute a tile of ``TILE`` matrices at a time
 with the tile as the innermost (vectorized) loop; every matrix is computed on its own, so
 a result does not depend on the other matrices of the tile or batch.
 
 The kernels compute exactly the formulas of the numpy code they replace
-(``floquet._magnus6`` with ``expm.expm_batch``, and ``floquet._ordered_product``), and
-agree with it to rounding (tests compare them). They are used when numba can be imported
-and ``FLOQUET_BLADE_NUMBA`` is not ``0``; otherwise the numpy code runs. Compiled code is
-cached on disk by numba (``cache=True``), so only the first run of a fresh install pays
-the compilation (a few seconds).
+(``floquet._magnus6`` with ``expm.expm_batch``, ``floquet._ordered_product``, ``matmul``)
+and agree with it to rounding (tests compare them). They are used for systems of up to
+:data:`MAX_STATES` states when numba can be imported (a dependency of the package) and
+``FLOQUET_BLADE_NUMBA`` is not ``0``; otherwise the numpy code runs (CI runs the test suite
+both ways). Compiled code is cached on disk by numba (``cache=True``), so only the first
+run of a fresh install pays the compilation (about 10 s).
 """
 
 from __future__ import annotations
@@ -46,8 +48,9 @@ try:  # pragma: no cover - exercised by both CI configurations
 except ImportError:  # pragma: no cover
     _numba = None
 
-_COEF = np.array([1.0 / math.factorial(k) for k in range(17)])
-_THETA = 0.8  # as expm.expm_batch: ||X / 2^s||_1 <= 0.8, truncation below 6e-17
+# the Taylor coefficients and the scaling threshold of expm.expm_batch (the same method)
+from .expm import _COEF, _THETA  # noqa: E402
+
 _R15 = math.sqrt(15.0) / 3.0
 
 
@@ -114,7 +117,7 @@ def _magnus6_body(A, h, d, out, coef):
     Y = np.empty((n, n, T))
     Z = np.empty((n, n, T))
     s = np.zeros(T, np.int64)
-    r15 = math.sqrt(15.0) / 3.0
+    r15 = _R15
     for p in range(P):
         for t0 in range(0, N, T):
             L = min(T, N - t0)
@@ -160,8 +163,8 @@ def _magnus6_body(A, h, d, out, coef):
                     if col > nrm or col != col:
                         nrm = col
                 st = 0
-                if nrm > 0.8 and nrm < 1e300:
-                    st = int(math.ceil(math.log2(nrm / 0.8)))
+                if nrm > _THETA and nrm < 1e300:
+                    st = int(math.ceil(math.log2(nrm / _THETA)))
                 s[t] = st
                 if st > smax:
                     smax = st
