@@ -105,6 +105,8 @@ class PeriodicSystem:
         return self._edges
 
     def __repr__(self) -> str:
+        if not hasattr(self, "_edges"):  # construction failed part-way (shown in tracebacks)
+            return "<PeriodicSystem (incomplete)>"
         nm = f" {self.name!r}" if self.name else ""
         return f"<PeriodicSystem{nm} n={self.n} period={self.period:g} edges={len(self.edges)}>"
 
