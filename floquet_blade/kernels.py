@@ -285,15 +285,25 @@ def _trajectory_body(G, X0, out):
     return out
 
 
+def _compile(cache: bool) -> None:
+    """Wrap the kernel bodies with numba (lazily compiled at their first call)."""
+    global _mm, _comm, _magnus6_kernel, _product_kernel, _left_kernel, _trajectory_kernel
+    opts = dict(nogil=True, cache=cache, fastmath={"contract"})
+    _mm = _numba.njit(inline="always", **opts)(_mm_py)
+    _comm = _numba.njit(inline="always", **opts)(_comm_py)
+    jit = _numba.njit(**opts)
+    _magnus6_kernel = jit(_magnus6_body)
+    _product_kernel = jit(_product_body)
+    _left_kernel = jit(_left_body)
+    _trajectory_kernel = jit(_trajectory_body)
+
+
+_mm_py, _comm_py = _mm, _comm
 if _numba is not None:  # pragma: no branch
-    _jit = _numba.njit(nogil=True, cache=True, fastmath={"contract"})
-    _mm = _numba.njit(nogil=True, cache=True, fastmath={"contract"}, inline="always")(_mm)
-    _comm = _numba.njit(nogil=True, cache=True, fastmath={"contract"},
-                        inline="always")(_comm)
-    _magnus6_kernel = _jit(_magnus6_body)
-    _product_kernel = _jit(_product_body)
-    _left_kernel = _jit(_left_body)
-    _trajectory_kernel = _jit(_trajectory_body)
+    try:
+        _compile(cache=True)
+    except RuntimeError:  # no writable cache directory (numba: "no locator available")
+        _compile(cache=False)
 
 
 def _ro(X: np.ndarray) -> np.ndarray:

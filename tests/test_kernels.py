@@ -260,3 +260,27 @@ def test_large_systems_use_numpy(monkeypatch):
     want = np.exp(1j * np.concatenate([w, -w]) * 2 * np.pi)
     got = np.asarray(res.multipliers)
     assert all(np.min(np.abs(got - z)) < 1e-9 for z in want)
+
+
+def test_import_without_a_writable_cache_directory():
+    """numba refuses ``cache=True`` when it finds no writable cache directory (a read-only
+    install without a home directory); the kernels then compile without a cache instead
+    of breaking the import of the package."""
+    import subprocess
+    import sys
+    code = (
+        "import numba\n"
+        "orig = numba.njit\n"
+        "def njit(*a, **k):\n"
+        "    if k.get('cache'):\n"
+        "        raise RuntimeError('cannot cache function: no locator available')\n"
+        "    return orig(*a, **k)\n"
+        "numba.njit = njit\n"
+        "import numpy as np\n"
+        "from floquet_blade import kernels\n"
+        "F = np.array([[[2.0, 0.0], [0.0, 1.0]], [[1.0, 1.0], [0.0, 1.0]]])\n"
+        "print(kernels.ordered_product(F).tolist())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[[2.0, 1.0], [0.0, 1.0]]"
