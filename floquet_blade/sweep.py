@@ -10,7 +10,8 @@ verdict (``max over psi of max Re eig A(psi) < 0``) for comparison.
 Points are evaluated in *batches*: the points of a batch that share the structure (same
 rotor, blade and model tables; only ``[aero]`` and ``[flight]`` keys differ) are built with
 one call of ``model.build_batch`` and integrated together by ``floquet_batch``, vectorized
-across points. Batches go to an *executor*: in-process (default), local processes, a Dask
+across points. Batches go to an *executor*: in-process (default; one thread per usable
+CPU, the compiled kernels release the GIL), local processes, a Dask
 cluster (started locally or reached at an address) or any ``concurrent.futures.Executor``.
 Finished batches are written to a checkpoint directory (``out=``) as they arrive; a rerun with
 the same arguments loads them and computes only the rest. A point that fails is recorded with
@@ -730,7 +731,7 @@ def _make_executor(executor, workers: int | None, retries: int):
         n = getattr(executor, "_max_workers", ncpu)
         return executor, 2 * n, lambda: None
     raise InputError("executor", executor,
-                     "None (in-process), 'threads', 'processes', 'dask', a scheduler address "
+                     "None (in-process), 'serial', 'threads', 'processes', 'dask', a scheduler address "
                      "'tcp://host:port', a dask.distributed.Client or a "
                      "concurrent.futures.Executor")
 
