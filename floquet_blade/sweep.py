@@ -731,8 +731,8 @@ def _make_executor(executor, workers: int | None, retries: int):
         n = getattr(executor, "_max_workers", ncpu)
         return executor, 2 * n, lambda: None
     raise InputError("executor", executor,
-                     "None (in-process), 'serial', 'threads', 'processes', 'dask', a scheduler address "
-                     "'tcp://host:port', a dask.distributed.Client or a "
+                     "None (in-process), 'serial', 'threads', 'processes', 'dask', a "
+                     "scheduler address 'tcp://host:port', a dask.distributed.Client or a "
                      "concurrent.futures.Executor")
 
 
