@@ -6,8 +6,8 @@
   squaring of :mod:`floquet_blade.expm`), fused in one pass;
 * :func:`ordered_product`: ``F[N-1] @ ... @ F[0]`` by the same pairwise (tree) reduction
   as ``floquet._ordered_product``;
-* :func:`left_product`: ``L[p] @ R[p, q]`` for every sample ``q`` of system ``p`` (the
-  blade's ``M^-1 [K, C]``, once per sample of ``A``);
+* :func:`first_order`: ``[[0, I], [L[p] @ R[p, q]]]`` for every sample ``q`` of system
+  ``p`` (the blade's ``A = [[0, I], [M^-1 [K, C]]]``, once per sample);
 * :func:`trajectory`: ``X_0, G_0 X_0, G_1 G_0 X_0, ...`` (Floquet modes through a period).
 
 Why compiled: the map of a blade is made of millions of products of 10 x 10 matrices.
@@ -35,7 +35,7 @@ import os
 
 import numpy as np
 
-__all__ = ["available", "enabled", "magnus6_factors", "ordered_product", "left_product",
+__all__ = ["available", "enabled", "magnus6_factors", "ordered_product", "first_order",
            "trajectory", "TILE"]
 
 #: matrices computed together, innermost loop (a multiple of the SIMD width)
@@ -251,8 +251,8 @@ def _product_body(F, out, work):
     return out
 
 
-def _left_body(L, R, out):
-    """``out[p, q] = L[p] @ R[p, q]`` (``out`` may be a strided view)."""
+def _first_order_body(L, R, out):
+    """``out[p, q] = [[0, I], [L[p] @ R[p, q]]]`` (``out`` C-contiguous)."""
     P, m = R.shape[0], R.shape[1]
     a, b, c = L.shape[1], L.shape[2], R.shape[3]
     for p in range(P):
@@ -260,10 +260,13 @@ def _left_body(L, R, out):
             for i in range(a):
                 for k in range(c):
                     out[p, q, i, k] = 0.0
+                out[p, q, i, a + i] = 1.0
+                for k in range(c):
+                    out[p, q, a + i, k] = 0.0
                 for j in range(b):
                     lij = L[p, i, j]
                     for k in range(c):
-                        out[p, q, i, k] += lij * R[p, q, j, k]
+                        out[p, q, a + i, k] += lij * R[p, q, j, k]
     return out
 
 
@@ -287,14 +290,14 @@ def _trajectory_body(G, X0, out):
 
 def _compile(cache: bool) -> None:
     """Wrap the kernel bodies with numba (lazily compiled at their first call)."""
-    global _mm, _comm, _magnus6_kernel, _product_kernel, _left_kernel, _trajectory_kernel
+    global _mm, _comm, _magnus6_kernel, _product_kernel, _first_order_kernel, _trajectory_kernel
     opts = dict(nogil=True, cache=cache, fastmath={"contract"})
     _mm = _numba.njit(inline="always", **opts)(_mm_py)
     _comm = _numba.njit(inline="always", **opts)(_comm_py)
     jit = _numba.njit(**opts)
     _magnus6_kernel = jit(_magnus6_body)
     _product_kernel = jit(_product_body)
-    _left_kernel = jit(_left_body)
+    _first_order_kernel = jit(_first_order_body)
     _trajectory_kernel = jit(_trajectory_body)
 
 
@@ -393,32 +396,30 @@ def ordered_product(F: np.ndarray) -> np.ndarray:
     return out.reshape(lead + (n, n))
 
 
-def left_product(L: np.ndarray, R: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """``L[p] @ R[p, q]`` for ``L (P, a, b)`` and ``R (P, m, b, c)``: ``(P, m, a, c)``.
+def first_order(L: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """First-order form ``[[0, I], [L[p] @ R[p, q]]]`` of second-order systems.
 
-    ``out`` (optional) receives the result and may be a strided view of a larger array
-    (the lower block row of ``A``, say).
+    ``L (P, a, b)`` (the inverse mass matrices, say) and ``R (P, m, b, 2a)`` (``[K, C]`` at
+    ``m`` instants, say) give ``(P, m, 2a, 2a)``: the state matrices of
+    ``x = [q, q']``, ``x' = A x``.
 
     Examples
     --------
     >>> import numpy as np
     >>> rng = np.random.default_rng(0)
-    >>> L, R = rng.normal(size=(2, 3, 4)), rng.normal(size=(2, 5, 4, 6))
-    >>> bool(np.allclose(left_product(L, R), L[:, None] @ R))
-    True
+    >>> L, R = rng.normal(size=(2, 3, 3)), rng.normal(size=(2, 5, 3, 6))
+    >>> A = first_order(L, R)
+    >>> bool(np.allclose(A[:, :, 3:, :], L[:, None] @ R)), A[1, 4, :3, 3:].tolist() == np.eye(3).tolist()
+    (True, True)
     """
     _need_numba()
     L, R = np.asarray(L, dtype=np.float64), np.asarray(R, dtype=np.float64)
     if (L.ndim != 3 or R.ndim != 4 or R.shape[0] != L.shape[0]
-            or R.shape[2] != L.shape[2]):
-        raise ValueError(f"left_product needs L (P, a, b) and R (P, m, b, c), got "
+            or R.shape[2] != L.shape[2] or R.shape[3] != 2 * L.shape[1]):
+        raise ValueError(f"first_order needs L (P, a, b) and R (P, m, b, 2a), got "
                          f"{L.shape} and {R.shape}")
-    shape = (R.shape[0], R.shape[1], L.shape[1], R.shape[3])
-    if out is None:
-        out = np.empty(shape)
-    elif out.shape != shape or out.dtype != np.float64 or not out.flags.writeable:
-        raise ValueError(f"left_product: out must be a writable float64 array {shape}")
-    _left_kernel(_ro(L), _ro(R), out)
+    out = np.empty((R.shape[0], R.shape[1], R.shape[3], R.shape[3]))
+    _first_order_kernel(_ro(L), _ro(R), out)
     return out
 
 

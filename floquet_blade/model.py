@@ -93,9 +93,7 @@ class _Assembler:
         if self._last is not None and self._last[0] == key:
             return self._last[1]
         n, Om = self.n, self.omega
-        out = np.empty((len(self.cases), psi.size, 2 * n, 2 * n))
-        out[:, :, :n, :] = 0.0      # the upper block row [0, I]; the lower one is written below
-        out[:, :, :n, n:] = np.eye(n)
+        out = None
         # [K / Om^2, C / Om] side by side: one product with M^-1 gives the lower block row
         scale = np.concatenate([np.full(n, -1.0 / Om ** 2), np.full(n, -1.0 / Om)])
         KC0 = np.concatenate([self.Ks, self.Cs], axis=-1) * scale
@@ -107,23 +105,29 @@ class _Assembler:
             # bitwise the same whatever batch it is computed in
             KC = np.einsum("pk,kmij->pmij", pw, KCp)
             KC += KC0
-            if whole:  # the common case: straight into the lower block row
-                _left_product(Minv, KC, out[:, :, n:, :])
+            A = _first_order(Minv, KC)  # [[0, I], [M^-1 [K, C]]]
+            if whole:  # the common case
+                out = A
             else:
-                out[idx, :, n:, :] = _left_product(Minv, KC)
+                if out is None:
+                    out = np.empty((len(self.cases), psi.size, 2 * n, 2 * n))
+                out[idx] = A
         out.setflags(write=False)  # shared with the cache: read-only, never copied
         self._last = (key, out)
         return out
 
 
-def _left_product(Minv: np.ndarray, KC: np.ndarray, out: np.ndarray | None = None):
-    """``Minv[p] @ KC[p, m]``: compiled (``kernels.left_product``, no BLAS: threads of one
-    process do not contend) when the kernels are on, else ``numpy.matmul``."""
-    if kernels.enabled(Minv.shape[-1]):
-        return kernels.left_product(Minv, KC, out)
-    if out is None:
-        return Minv[:, None] @ KC
-    return np.matmul(Minv[:, None], KC, out=out)
+def _first_order(Minv: np.ndarray, KC: np.ndarray) -> np.ndarray:
+    """``[[0, I], [Minv[p] @ KC[p, m]]]``: compiled (``kernels.first_order``, no BLAS:
+    threads of one process do not contend) when the kernels are on, else numpy."""
+    n = Minv.shape[-1]
+    if kernels.enabled(2 * n):
+        return kernels.first_order(Minv, KC)
+    out = np.empty(KC.shape[:2] + (2 * n, 2 * n))
+    out[:, :, :n, :] = 0.0
+    out[:, :, :n, n:] = np.eye(n)
+    np.matmul(Minv[:, None], KC, out=out[:, :, n:, :])
+    return out
 
 
 def build_system(case: Case, mu: float | None = None, kappa: float | None = None, *,

@@ -204,22 +204,34 @@ def test_switched_off_kernels_are_not_called(monkeypatch):
 
 # ----------------------------------------------------------------------------------------
 # left_product, trajectory
-def test_left_product_into_a_strided_view():
-    """Written straight into the lower block row of a larger array, as the blade sampler
-    does; the rest of the array is left alone."""
+def test_first_order_form():
+    """[[0, I], [L R]] against its blocks built by numpy."""
     rng = np.random.default_rng(4)
     L, R = rng.normal(size=(3, 4, 4)), rng.normal(size=(3, 7, 4, 8))
-    big = np.full((3, 7, 8, 8), 5.0)
-    kernels.left_product(L, R, big[:, :, 4:, :])
-    assert rel_fro(big[:, :, 4:, :], L[:, None] @ R).max() < 1e-15
-    assert np.all(big[:, :, :4, :] == 5.0)
+    A = kernels.first_order(L, R)
+    assert A.shape == (3, 7, 8, 8)
+    assert np.all(A[:, :, :4, :4] == 0.0) and np.all(A[:, :, :4, 4:] == np.eye(4))
+    assert rel_fro(A[:, :, 4:, :], L[:, None] @ R).max() < 1e-15
 
 
-def test_left_product_rejects_mismatched_shapes():
-    with pytest.raises(ValueError, match=r"L \(P, a, b\) and R \(P, m, b, c\)"):
-        kernels.left_product(np.zeros((2, 3, 4)), np.zeros((2, 5, 3, 6)))
-    with pytest.raises(ValueError, match="writable float64"):
-        kernels.left_product(np.zeros((2, 3, 4)), np.zeros((2, 5, 4, 6)), np.zeros((2, 5, 3)))
+def test_first_order_rejects_mismatched_shapes():
+    with pytest.raises(ValueError, match=r"L \(P, a, b\) and R \(P, m, b, 2a\)"):
+        kernels.first_order(np.zeros((2, 3, 4)), np.zeros((2, 5, 3, 6)))
+    with pytest.raises(ValueError, match=r"R \(P, m, b, 2a\)"):
+        kernels.first_order(np.zeros((2, 3, 3)), np.zeros((2, 5, 3, 5)))
+
+
+def test_blade_sampler_same_with_and_without_kernels(monkeypatch):
+    """The blade's A(psi) through the kernel and through numpy: equal to rounding."""
+    from floquet_blade import model
+    case = fb.load_case("uniform").with_(mu=0.8)
+    bb = model.build_batch(case, [{"kappa": k} for k in (0.35, 0.5, 0.65)])
+    psi = np.linspace(0.0, 2 * np.pi, 23)
+    on = np.array(bb.A_batch(psi))
+    monkeypatch.setenv(kernels.ENV, "0")
+    bb2 = model.build_batch(case, [{"kappa": k} for k in (0.35, 0.5, 0.65)])
+    off = np.array(bb2.A_batch(psi))
+    assert rel_fro(on, off).max() < 1e-14
 
 
 def test_trajectory_equals_the_explicit_sequence():
