@@ -185,8 +185,8 @@ def run(args: argparse.Namespace) -> int:
         executor, workers = "processes", args.processes
     elif args.threads is not None:  # in this process (--threads 1: one batch after the other)
         executor, workers = None, args.threads
-    else:  # every core, on local processes: 8 % faster than the library's in-process
-        # threads on 2 cores (16.7 s against 18.2 s for the 101 x 101 CH-34 map, docs/maps.md)
+    else:  # every core, on local processes: 7-8 % faster than the library's in-process
+        # threads on 2 cores (16.0 s against 17.3 s for the 101 x 101 CH-34 map, docs/maps.md)
         ncpu = sweep.usable_cpus()
         executor, workers = ("processes", ncpu) if ncpu > 1 else (None, 1)
     shape = " x ".join(f"{len(v)} {k}" for k, v in axes.items())
