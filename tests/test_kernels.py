@@ -203,7 +203,7 @@ def test_switched_off_kernels_are_not_called(monkeypatch):
 
 
 # ----------------------------------------------------------------------------------------
-# left_product, trajectory
+# first_order, trajectory
 def test_first_order_form():
     """[[0, I], [L R]] against its blocks built by numpy."""
     rng = np.random.default_rng(4)
