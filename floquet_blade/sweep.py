@@ -801,9 +801,11 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         Dask executors).
     executor : None, str, Executor or dask Client
         ``None`` (or ``"threads"``): in this process, on ``workers`` threads (default: one
-        per usable CPU; ``workers=1`` or ``"serial"``: one batch after the other on the
-        calling thread). The compiled kernels (:mod:`floquet_blade.kernels`) and LAPACK
-        release the GIL, so threads use the cores. ``"processes"``: a local
+        per usable CPU for a case; for a factory target, which need not be thread-safe,
+        one unless ``workers`` is given; ``workers=1`` or ``"serial"``: one batch after
+        the other on the calling thread). The compiled kernels
+        (:mod:`floquet_blade.kernels`) and LAPACK release the GIL, so threads use the
+        cores. ``"processes"``: a local
         :class:`~concurrent.futures.ProcessPoolExecutor` (``workers`` processes).
         ``"dask"``: a :class:`dask.distributed.LocalCluster` of ``workers`` processes,
         closed at the end. ``"tcp://host:port"``: a running Dask scheduler. Also any
@@ -926,6 +928,8 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
             _merge(grid, done, rec)
 
     todo = _batches(spec, np.flatnonzero(~done), int(batch_size))
+    if executor is None and workers is None and not spec.is_case:
+        workers = 1  # a factory need not be thread-safe: threads only when asked for
     ex, pending_limit, close = _make_executor(executor, workers, int(retries))
     if max_pending is not None:
         pending_limit = int(max_pending)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import json
+import importlib
 import math
 import os
 import subprocess
@@ -524,3 +525,35 @@ def test_batches_undo_an_allocator_threshold_from_the_environment(env, tuned):
     out = subprocess.run([sys.executable, "-c", code], env={**clean, **env}, check=True,
                          capture_output=True, text=True).stdout.split()
     assert out == [str(tuned), str(tuned)]
+
+
+def test_in_process_default_threads(monkeypatch):
+    """In-process by default: a factory target (which need not be thread-safe) is called on
+    the calling thread only, unless workers are asked for; a case runs on worker threads
+    named floquet_blade (one per usable CPU)."""
+    import threading
+    seen = set()
+
+    def factory(a, q):
+        seen.add(threading.current_thread().name)
+        return mathieu(a, q)
+    grid = dict(a=np.linspace(0.2, 3.0, 4), q=np.array([0.3, 0.9]))
+    fb.stability_map(factory, **grid, progress=False, batch_size=2, **STEPS)
+    assert seen == {threading.current_thread().name}
+    seen.clear()
+    fb.stability_map(factory, **grid, progress=False, batch_size=2, workers=2, **STEPS)
+    assert seen and all(s.startswith("floquet_blade") for s in seen)
+
+    sw = importlib.import_module("floquet_blade.sweep")
+    names = set()
+    real = sw._run_batch
+
+    def spy(*args, **kw):
+        names.add(threading.current_thread().name)
+        return real(*args, **kw)
+    monkeypatch.setattr(sw, "_run_batch", spy)
+    monkeypatch.setattr(sw, "usable_cpus", lambda: 2)
+    case = fb.load_case("uniform").with_(bending_modes=1, torsion_modes=1)
+    fb.stability_map(case, mu=[0.1, 0.3], kappa=[0.4, 0.5], progress=False, batch_size=2,
+                     steps=32, frozen_samples=0)
+    assert names and all(s.startswith("floquet_blade") for s in names)
