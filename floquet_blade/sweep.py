@@ -403,11 +403,6 @@ def _kind_shares(v: np.ndarray, kinds: tuple[str, ...], weights) -> np.ndarray:
                         np.nan)
 
 
-def _fill(rec, j: int, res, kinds, nmax: int, weights=None) -> None:
-    """Record one point's result (see :func:`_fill_all`)."""
-    _fill_all(rec, [(j, res)], kinds, nmax, weights)
-
-
 def _mode_vector(res, k: int, mult: np.ndarray) -> np.ndarray:
     """The least-stable mode's state vector (``k`` its index in ``res.multipliers``)."""
     ms = getattr(res, "mode_mean_square", None)
