@@ -682,10 +682,10 @@ def usable_cpus() -> int:
 def _make_executor(executor, workers: int | None, retries: int):
     """(executor, pending limit, closer) from the user's ``executor`` argument."""
     ncpu = usable_cpus()
-    if executor == "serial" or (executor in (None, "inprocess", "in-process", "threads")
-                                and (workers or ncpu) <= 1):
+    in_process = executor is None or executor in ("inprocess", "in-process", "threads")
+    if executor == "serial" or (in_process and (workers or ncpu) <= 1):
         return _InProcess(), 1, lambda: None
-    if executor in (None, "inprocess", "in-process", "threads"):
+    if in_process:
         # in this process, on threads: the compiled kernels and LAPACK release the GIL
         n = workers or ncpu
         ex = cf.ThreadPoolExecutor(max_workers=n, thread_name_prefix="floquet_blade")
