@@ -77,7 +77,8 @@ class BladeFloquetResult(FloquetSpectrum):
 
     @property
     def mode_kind(self) -> tuple[str, ...]:
-        """``"bending"`` or ``"torsion"``: the kind holding most of each mode's strain energy."""
+        """``"bending"``, ``"torsion"`` (or ``"lag"``): the kind holding most of each mode's
+        strain energy."""
         return tuple(KINDS[int(k)] for k in np.argmax(self.kind_shares, axis=1))
 
     # -- frozen roots beside each exponent -------------------------------------------------
@@ -98,7 +99,10 @@ class BladeFloquetResult(FloquetSpectrum):
             f"spectral radius {self.spectral_radius:.6g} -> "
             f"{'stable' if self.is_stable else 'UNSTABLE'}; status {self.status}"
             + (f" ({self.message})" if self.message else ""),
-            "states x = [q, dq/dpsi], q = " + ", ".join(self.labels),
+            "states x = [q, dq/dpsi" + (", a" if self.system.n > 2 * len(self.labels) else "")
+            + "], q = " + ", ".join(self.labels)
+            + (f" (a: {self.system.n - 2 * len(self.labels)} lag damper states)"
+               if self.system.n > 2 * len(self.labels) else ""),
             "",
             f"{'#':>2} {'multiplier':>24} {'|lam|':>9} {'s (per rev)':>24} {'s (rad/s)':>24} "
             f"{'zeta':>8} {'freq/rev':>9} {'freq rad/s':>10} {'kind':>8} {'share':>5} "
@@ -155,7 +159,7 @@ class BladeFloquetResult(FloquetSpectrum):
         ax0 = fig.add_subplot(gs[:, 0])
         th = np.linspace(0, TWO_PI, 361)
         ax0.plot(np.cos(th), np.sin(th), color="0.5", lw=0.8)
-        colors = {"bending": "tab:blue", "torsion": "tab:red"}
+        colors = {k: _COLORS[k] for k in KINDS[:self.kind_shares.shape[-1]]}
         lam = self.multipliers
         for k in range(lam.size):
             ax0.plot(lam[k].real, lam[k].imag, "x" if self.mode_kind[k] == "bending" else "o",
@@ -263,7 +267,7 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
         # (the same measure as the stability maps)
         shares = mode_kind_shares(np.sqrt(res.mode_mean_square), kinds, asm.Ms, asm.Ks,
                                   asm.omega)
-    if shares is None or shares.shape[0] != 2 * n:
+    if shares is None or shares.shape[0] != asm.states:
         V = res.eigenvectors
         if V is None:
             w, V = np.linalg.eig(res.monodromy)

@@ -148,7 +148,7 @@ def build_batch(case: Case, points: Sequence[Mapping[str, Any]], *, steps: int |
         raise InputError("steps", steps, "a positive integer or None")
     structure = _structure(first, structure)
     asm = _Assembler(cases, structure, gauss_points=gauss_points)
-    return BladeBatch(A_batch=asm, n=2 * asm.n, edges=asm.edges,
+    return BladeBatch(A_batch=asm, n=asm.states, edges=asm.edges,
                       kinds=tuple(structure.kinds), labels=tuple(structure.labels),
                       period=TWO_PI, cases=tuple(cases), points=tuple(dict(p) for p in points),
                       steps=steps, omega=first.rotor.omega)

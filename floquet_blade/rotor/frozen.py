@@ -97,7 +97,7 @@ class FrozenAzimuth:
         return fig
 
 
-_COLORS = {"bending": "tab:blue", "torsion": "tab:red"}
+_COLORS = {"bending": "tab:blue", "torsion": "tab:red", "lag": "tab:green"}
 
 
 def _ea_title(case: Case) -> str:
@@ -118,7 +118,7 @@ def _plot_frozen(ax1, ax2, psi, roots, shares):
     deg = np.degrees(psi)
     kind_idx = np.argmax(shares, axis=-1)
     up = roots.imag >= 0
-    for j, kind in enumerate(KINDS):
+    for j, kind in enumerate(KINDS[:shares.shape[-1]]):
         sel = (kind_idx == j) & up
         psi_rep = np.broadcast_to(deg[:, None], sel.shape)
         ax1.plot(psi_rep[sel], roots.imag[sel], ".", ms=3, color=_COLORS[kind])

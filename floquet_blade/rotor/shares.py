@@ -35,7 +35,8 @@ def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K
 
     Returns
     -------
-    ndarray ``(..., 2)``: (bending, torsion) shares summing to 1.
+    ndarray ``(..., 2)``: (bending, torsion) shares summing to 1; ``(..., 3)`` (bending,
+    torsion, lag) when ``kinds`` holds ``"lag"``.
 
     Examples
     --------
@@ -54,6 +55,8 @@ def mode_kind_shares(vectors: np.ndarray, kinds: Sequence[str], M: np.ndarray, K
     none = e.sum(axis=-1, keepdims=True) <= 1e-14 * np.maximum(scale, 1e-300)
     e = np.where(none, ek, e)
     kinds = np.asarray(kinds)
-    out = np.stack([e[..., kinds == k].sum(axis=-1) for k in KINDS], axis=-1)
+    # (bending, torsion), and lag as a third column when the blade has lag coordinates
+    names = KINDS if "lag" in kinds else KINDS[:2]
+    out = np.stack([e[..., kinds == k].sum(axis=-1) for k in names], axis=-1)
     tot = out.sum(axis=-1, keepdims=True)
     return out / np.where(tot > 0, tot, 1.0)

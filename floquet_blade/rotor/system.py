@@ -37,7 +37,7 @@ from ..errors import CaseError
 __all__ = ["build_system", "TWO_PI", "KINDS"]
 
 TWO_PI = 2.0 * np.pi
-KINDS = ("bending", "torsion")
+KINDS = ("bending", "torsion", "lag")
 
 
 def _structure(case: Case, structure):
@@ -56,15 +56,13 @@ class _Assembler:
 
     def __init__(self, cases: Sequence[Case], structure, *, gauss_points: int | None = None):
         base = cases[0]
+        #: per case, what the lag coordinates add (in-plane aerodynamics about the
+        #: equilibrium, Coriolis, lag damper: rotor/elastic_lag.py); None without lag
+        self.lag = None
         if "lag" in tuple(structure.kinds):
-            # the in-plane loads, the equilibrium's Coriolis terms and the lag damper of an
-            # elastic blade are not in this flap-torsion system yet: refuse rather than
-            # return lag coordinates with no aerodynamics, labelled as bending
-            raise CaseError("model.lag_modes", base.model.lag_modes,
-                            "the blade's aeroelastic periodic system has flap and torsion "
-                            "coordinates only; elastic lag modes are for fb.modes, "
-                            "fb.generalized and fb.fan_plot so far (lag_modes = 0 here; the "
-                            "rigid flap-lag blade is fb.equilibrium / fb.flap_lag_system)")
+            from .elastic_lag import lag_terms
+
+            self.lag = [lag_terms(c, structure, gauss_points=gauss_points) for c in cases]
         self.cases = tuple(cases)
         self.structure = structure
         self.mu = base.mu
@@ -96,6 +94,12 @@ class _Assembler:
                                 "(see fb.critical_eccentricity)") from None
             self.groups.append((np.array(idx), model, pw, Minv))
         self.edges = tuple(float(x) for x in reversed_flow_edges(base))
+        #: state count: ``2 n`` plus the lag damper's internal states
+        self.states = 2 * self.n + (self.lag[0].states if self.lag else 0)
+        #: names of the states (``B1, .., B1', .., a1, ..``)
+        labels = tuple(structure.labels)
+        self.state_labels = (labels + tuple(f"{x}'" for x in labels)
+                             + (self.lag[0].labels if self.lag else ()))
         self._last: tuple[bytes, np.ndarray] | None = None
 
     def __call__(self, psi: np.ndarray) -> np.ndarray:
@@ -116,12 +120,19 @@ class _Assembler:
             # bitwise the same whatever batch it is computed in
             KC = np.einsum("pk,kmij->pmij", pw, KCp)
             KC += KC0
+            if self.lag is not None:
+                KC += np.stack([np.concatenate([self.lag[i].K, self.lag[i].C], axis=-1) * scale
+                                for i in idx])[:, None]
             A = _first_order(Minv, KC)  # [[0, I], [M^-1 [K, C]]]
+            if self.lag is not None and self.lag[0].states:
+                from .elastic_lag import extend
+
+                A = np.stack([extend(A[p], Minv[p], self.lag[i], Om) for p, i in enumerate(idx)])
             if whole:  # the common case
                 out = A
             else:
                 if out is None:
-                    out = np.empty((len(self.cases), psi.size, 2 * n, 2 * n))
+                    out = np.empty((len(self.cases), psi.size) + A.shape[-2:])
                 out[idx] = A
         out.setflags(write=False)  # shared with the cache: read-only, never copied
         self._last = (key, out)
