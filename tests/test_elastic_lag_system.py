@@ -1,0 +1,370 @@
+"""The elastic blade in flap, lag and torsion (docs/lag.md section 12) against independent truth.
+
+- the no-aerodynamic-coupling limit (theta = lambda = c_d0 = 0 in hover): the lag roots
+  are the structural lag frequencies exactly and the flap-torsion roots those of the blade
+  without lag coordinates;
+- a stiff elastic blade hinged on the axis is the rigid flap-lag blade (fb.equilibrium of
+  floquet_blade.rotor.flap_lag, an independent model: exact nonlinear equations, linearized
+  by its analytic Jacobian): with the elastic structure's own frequencies, the differences
+  shrink like the ordering of the terms the elastic model keeps (flap equation to O(eps),
+  lag equation to O(eps^2); Ormiston & Hodges, JAHS 17(2), 1972): error ratios on halving
+  (theta, lambda, c_d0) -> (s, s, s^2) approach 4 for the flap root and 16 for the lag root;
+  with viscous and elastomeric lag dampers too;
+- every in-plane aerodynamic term, with twist, a tapered chord, a non-default elastic axis
+  and centres, cyclic pitch, mu > 0 with reversed flow and a steady deflection with rates:
+  the generalized forces of Johnson's loads written out here, integrated by
+  scipy.integrate.quad and differentiated by central differences (exact: the loads are
+  quadratic), against aero.matrices + aero.lag;
+- an elastomeric branch k -> inf is the viscous damper; Floquet in hover is the
+  eigenvalues of the constant A; bad input names its key.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import floquet_blade as fb
+from floquet_blade.aero.lag import LagAero, OperatingPoint
+from floquet_blade.aero.matrices import AeroModel
+from floquet_blade.case.data import (Aero, BladeProperties, Case, Flight, LagDamper,
+                                     ModelSettings, Rotor)
+from floquet_blade.errors import CaseError
+from floquet_blade.rotor.elastic_lag import elastic_lag_equilibrium
+from floquet_blade.rotor.flap_lag_case import flap_lag_from_case
+
+R, M, OM = 6.0, 8.0, 30.0
+I_B = M * R ** 3 / 3
+
+
+def rigid_like(theta=0.0, lam=0.0, cd0=0.0, *, nu_zeta=0.7, damper=None, EI=1e8, **model):
+    """A uniform blade hinged in flap and lag on the axis, stiff in both planes."""
+    model = {"elements": 8, "bending_modes": 1, "torsion_modes": 0, "lag_modes": 1, **model}
+    return Case(name="rigid-like",
+                rotor=Rotor(radius=R, hinge_offset=0.0, omega=OM, root="hinged",
+                            lag_spring=nu_zeta ** 2 * I_B * OM ** 2, lag_damper=damper),
+                blade=BladeProperties(mass=M, EI=EI, EI_lag=EI, GJ=1e5, I_theta=0.05,
+                                      chord=0.35),
+                aero=Aero(rho=1.2, lift_slope=5.7, kappa=0.5, c_d0=cd0, noncirculatory=False),
+                flight=Flight(theta_0=theta, inflow=lam), model=ModelSettings(**model))
+
+
+def upper(ev):
+    ev = np.asarray(ev)
+    ev = ev[ev.imag > 1e-9]
+    return ev[np.argsort(ev.imag)]
+
+
+def elastic_and_rigid(case):
+    """Roots (per rev, Im > 0) of the elastic blade and of the rigid flap-lag blade with
+    the elastic structure's own frequencies (so the difference is the model's, not the
+    finite stiffness's)."""
+    gs = fb.generalized(case)
+    nu = np.sqrt(gs.omega_squared) / OM
+    blade, flight, _, _ = flap_lag_from_case(case, nu_zeta=float(nu[1]))
+    # the rigid flapping shape w = r is an exact mode of the hinged uniform blade: its
+    # frequency is 1/rev up to the eigensolution's rounding (which may fall below 1)
+    blade = blade.with_(nu_beta=max(1.0, float(nu[0])))
+    rig = fb.equilibrium(blade, flight, inflow=flight.inflow)
+    A = np.asarray(fb.build_system(case)(0.0))
+    return (upper(np.linalg.eigvals(A)), upper(np.linalg.eigvals(rig.system()(0.0))), rig,
+            blade)
+
+
+# ---------------------------------------------------------------------------------------
+# no aerodynamic coupling
+# ---------------------------------------------------------------------------------------
+def test_without_pitch_inflow_and_drag_the_lag_roots_are_the_structural_lag_frequencies():
+    """theta = lambda = c_d0 = 0 in hover: no steady load (q0 = 0: no Coriolis, no tilt),
+    every in-plane partial vanishes (dF_x/dU_T = theta U_P + 2 c_d0/a U_T, dF_x/dU_P =
+    theta U_T - 2 U_P, dF_z/dU_T = 2 theta U_T - U_P, dF_x/dtheta = U_T U_P): the lag block
+    is the structure's, roots +-i omega_lag / Omega, exactly (an eigenvalue problem of the
+    lag block alone), and the flap-torsion roots are those of the blade without lag."""
+    case = Case(name="flex", rotor=Rotor(radius=7.0, hinge_offset=0.4, omega=25.0,
+                                         root="hinged", lag_spring=2e4),
+                blade=BladeProperties(mass=9.0, EI=2e5, EI_lag=8e5, GJ=6e4, I_theta=0.15,
+                                      chord=0.45, x_theta=0.02),
+                aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.45, x_ea=0.3),
+                model=ModelSettings(elements=10, bending_modes=2, torsion_modes=1,
+                                    lag_modes=2))
+    gs = fb.generalized(case)
+    assert gs.kinds == ("bending", "bending", "torsion", "lag", "lag")
+    lag = [i for i, k in enumerate(gs.kinds) if k == "lag"]
+    w2 = np.linalg.eigvals(np.linalg.solve(gs.M[np.ix_(lag, lag)], gs.K[np.ix_(lag, lag)]))
+    # no structural flap-lag or lag-torsion coupling without pitch
+    assert np.max(np.abs(gs.K[np.ix_(lag, [0, 1, 2])])) == 0.0
+    ev = np.linalg.eigvals(np.asarray(fb.build_system(case)(0.0)))
+    want = np.sort(np.sqrt(w2.real)) / 25.0
+    got = np.sort(ev.imag[(np.abs(ev.real) < 1e-9) & (ev.imag > 0)])
+    np.testing.assert_allclose(got, want, rtol=1e-11)
+    ft = np.linalg.eigvals(np.asarray(fb.build_system(case.with_(lag_modes=0))(0.0)))
+    rest = ev[np.abs(ev.real) >= 1e-9]
+    np.testing.assert_allclose(np.sort_complex(rest), np.sort_complex(ft), rtol=1e-11)
+
+
+# ---------------------------------------------------------------------------------------
+# the rigid blade limit
+# ---------------------------------------------------------------------------------------
+def test_stiff_blade_without_pitch_is_the_rigid_blade_exactly():
+    """theta = lambda = c_d0 = 0: flap roots -gamma/16 +- i sqrt(nu_beta^2 - (gamma/16)^2),
+    lag roots +-i nu_zeta in both models (the aerodynamic integrals are exact for the
+    rigid flapping shape, an exact mode of the hinged uniform blade; the lag block has no
+    aerodynamics here, and the rigid model is given the elastic lag frequency)."""
+    ev, er, _, blade = elastic_and_rigid(rigid_like())
+    g16 = blade.gamma / 16
+    np.testing.assert_allclose(er[1], -g16 + 1j * math.sqrt(blade.nu_beta ** 2 - g16 ** 2),
+                               rtol=1e-9)
+    np.testing.assert_allclose(ev, er, rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize("damper", [None,
+                                    LagDamper(model="hydraulic", c=2.0e4, k=3.0e4),
+                                    LagDamper(model="elastomeric", k_inf=2.0e4, k=[6.0e4],
+                                              c=[3.0e3])],
+                         ids=["none", "hydraulic", "elastomeric"])
+def test_stiff_blade_approaches_the_rigid_flap_lag_blade_at_the_ordering_rate(damper):
+    """Halving (theta, lambda, c_d0) -> (s, s, s^2): the elastic model keeps the flap
+    equation to O(eps) and the lag equation to O(eps^2) (in-plane aerodynamics, Coriolis,
+    the kinematic pitch-lag downwash Omega v w_0' and the tilt of the normal load), so the
+    flap root differs from the rigid blade's by O(eps^2) (ratio 4) and the lag root by
+    O(eps^4) (ratio 16, the lag damping itself being O(eps^2)). The first level's
+    differences are small: 2.5 % of the lag damping, 0.6 % of the flap frequency. The
+    difference without aerodynamic coupling (theta = lambda = c_d0 = 0: the stiffness's
+    error in the lag shape's slope at the hinge, the damper's gear ratio, ~ 1e-4 at
+    EI = 1e10) is taken out of each level."""
+    ev0, er0, _, _ = elastic_and_rigid(rigid_like(damper=damper, EI=1e10))
+    zero = ev0 - er0
+    assert np.max(np.abs(zero)) < 2e-4
+    errs = []
+    for s in (1.0, 0.5, 0.25):
+        # stiff enough that the lag shape is rigid to 1e-4 at the hinge, where the damper
+        # acts (its slope there is the damper's gear ratio)
+        ev, er, rig, _ = elastic_and_rigid(rigid_like(0.2 * s, 0.05 * s, 0.01 * s * s,
+                                                      damper=damper, EI=1e10))
+        # lag root first (lowest frequency); the damper states' real roots are not in Im > 0
+        assert ev.size == er.size == 2
+        errs.append(np.abs(ev - er - zero))
+        if s == 1.0:
+            assert abs(ev[0].real - er[0].real) < 0.03 * abs(er[0].real)
+            assert abs(ev[1].imag - er[1].imag) < 0.006 * er[1].imag
+            # and the steady deflection: coning and lag angle of the rigid blade
+            eq = elastic_lag_equilibrium(rigid_like(0.2, 0.05, 0.01, damper=damper, EI=1e10))
+            h = rig.harmonics()
+            assert eq.q0[0] / R == pytest.approx(h["beta_0"], rel=0.01)
+            assert eq.hinge_angle == pytest.approx(h["zeta_0"], rel=0.01)
+    errs = np.array(errs)
+    lag_ratio = errs[:-1, 0] / errs[1:, 0]
+    flap_ratio = errs[:-1, 1] / errs[1:, 1]
+    np.testing.assert_allclose(flap_ratio, 4.0, rtol=0.1)
+    assert np.all(lag_ratio > 12.0), lag_ratio
+
+
+def test_momentum_inflow_of_the_blades_own_thrust():
+    """Neither inflow nor C_T: lambda = sqrt(C_T / 2) with the thrust the blade produces
+    (C_T = N_b int F_z dr / (rho pi R^2 (Omega R)^2)); for the rigid-like blade the thrust
+    of an untwisted blade on the full span is sigma a / 2 (theta / 3 - lambda / 2)."""
+    case = rigid_like(0.15, 0.0, 0.01).with_(**{"flight.inflow": None, "rotor.blades": 4})
+    eq = elastic_lag_equilibrium(case)
+    assert eq.inflow_source == "momentum"
+    assert eq.inflow == pytest.approx(math.sqrt(eq.C_T / 2), rel=1e-12)
+    sigma = 4 * 0.35 / (math.pi * R)
+    assert eq.C_T == pytest.approx(sigma * 5.7 / 2 * (0.15 / 3 - eq.inflow / 2), rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# every aerodynamic term against an independent quadrature
+# ---------------------------------------------------------------------------------------
+def _term_case():
+    return Case(name="terms",
+                rotor=Rotor(radius=7.0, hinge_offset=0.35, omega=24.0, root="hinged",
+                            lag_spring=1e4),
+                blade=BladeProperties(mass=(11.0, 7.0), EI=(3e5, 1.5e5), EI_lag=(9e5, 5e5),
+                                      GJ=(7e4, 4e4), I_theta=(0.2, 0.1), chord=(0.5, 0.3),
+                                      twist=(0.1, -0.12), x_theta=0.01, r=(0.35, 7.0)),
+                aero=Aero(rho=1.1, lift_slope=6.0, kappa=0.42, x_ea=0.3, c_d0=0.012,
+                          noncirculatory=False),
+                flight=Flight(mu=0.4, theta_0=0.12, theta_1c=0.03, theta_1s=-0.05,
+                              inflow=0.04),
+                model=ModelSettings(elements=6, bending_modes=2, torsion_modes=1,
+                                    lag_modes=2))
+
+
+def _term_setup():
+    case = _term_case()
+    gs = fb.generalized(case)
+    n = gs.n
+    psi = math.radians(250.0)                   # reversed flow inboard of 0.376 R
+    q0 = np.array([0.06, -0.02, 0.03, 0.01, -0.004])
+    q0d = np.array([0.3, -0.1, 0.15, 0.05, 0.2])
+    op = OperatingPoint(inflow=0.04, q0=q0[None], q0_dot=q0d[None])
+    ro, a, fl = case.rotor, case.aero, case.flight
+    Om, mu, Rr, xea = ro.omega, 0.4, ro.radius, 0.3
+    x_ac, x_cp = xea + 0.5 - 0.42, xea + 0.42           # kappa sets the centres
+    V = mu * Om * Rr * math.cos(psi)
+    r0, r1 = max(ro.hinge_offset, case.blade.root_cutout), a.tip_loss * Rr
+    rstar = -mu * Rr * math.sin(psi)
+    breaks = sorted(set(gs.fem.nodes[1:-1]) | {rstar})
+
+    def local(r, q, qd):
+        """Johnson's loads at r with the perturbation (q, qd) about (q0, q0d), and the
+        arms and shapes there."""
+        h, dh, th = (x[:, 0] for x in gs.shapes([r]))
+        g, dg = (x[:, 0] for x in gs.lag_shapes([r]))
+        c = np.interp(r, (0.35, 7.0), (0.5, 0.3))
+        UT0 = Om * (r + mu * Rr * math.sin(psi))
+        fwd = UT0 >= 0
+        s_arm = (0.75 - xea) * c if fwd else (0.25 - xea) * c
+        e_arm = (xea - x_ac) * c if fwd else (xea - x_cp) * c
+        w0p = dh @ q0
+        theta = (fl.theta_0 + np.interp(r, (0.35, 7.0), (0.1, -0.12))
+                 + fl.theta_1c * math.cos(psi) + fl.theta_1s * math.sin(psi) + th @ (q0 + q))
+        UT = UT0 + g @ qd + V * (dg @ q)
+        UP = (0.04 * Om * Rr + h @ (q0d + qd) + V * (dh @ (q0 + q)) - s_arm * (th @ (q0d + qd))
+              + Om * w0p * (g @ q))
+        f = 0.5 * a.rho * a.lift_slope * c
+        d = a.c_d0 / a.lift_slope
+        # on the flow side of the operating point (|U_T| = sigma_0 U_T: the linearization
+        # does not see the boundary move within the perturbation)
+        if fwd:
+            Fz = f * (theta * UT ** 2 - UP * UT)
+            Fx = f * (theta * UT * UP - UP ** 2 + d * UT ** 2)
+        else:                                           # reversed flow: |U_T| = -U_T
+            Fz = f * (-theta * UT ** 2 + UP * UT)
+            Fx = f * (-theta * UT * UP + UP ** 2 - d * UT ** 2)
+        return Fz, Fx, e_arm, h, th, g, dg, w0p
+
+    return case, gs, n, psi, op, r0, r1, breaks, local
+
+
+def test_every_in_plane_term_against_johnsons_loads_integrated_by_quad():
+    """C and K of the flap-torsion aerodynamics plus the in-plane terms are minus the
+    derivatives of the generalized forces Q_i = int [(h_i + e_sigma th_i) F_z - g_i F_x] dr
+    of Johnson's loads (written out here for both flow directions) with the perturbation
+    velocities dU_T = vdot + V v', dU_P = wdot + V w' - s_sigma thetadot + Omega w_0' v,
+    about a steady deflection with rates, with twist, a tapered chord, x_ea = 0.3 and
+    kappa = 0.42, cyclic pitch and mu = 0.4 at psi = 250 deg (reversed flow inboard).
+    Central differences of the quadratic loads are exact; the adaptive quadrature
+    (scipy quad_vec, rtol 1e-11, split at the element nodes and the reversed-flow radius)
+    and rounding set the bound."""
+    from scipy.integrate import quad_vec
+
+    case, gs, n, psi, op, r0, r1, breaks, local = _term_setup()
+    # 8 Gauss points per interval integrate the piecewise polynomials exactly (degree 15;
+    # the default 4 is exact to degree 7, and a tapered chord, a twisted operating point
+    # and the cubic steady deflection make the in-plane integrands of degree up to 11:
+    # at 6 elements the default is within 1e-5 of these)
+    la = LagAero(case, gs, gauss_points=8)
+    Cl, Kl = la.matrices(np.array([psi]), op, tilt=False)
+    _, Ca, Ka = AeroModel(case, gs, gauss_points=8).matrices(mu=0.4, psi=np.array([psi]))
+    C, K = Ca[0] + Cl[0], Ka[0] + Kl[0]
+    eps = 1e-3
+
+    def integrand(r):
+        out = np.zeros((2, n, n))
+        for j in range(n):
+            dq = np.zeros(n)
+            dq[j] = eps
+            for k, (qp, qdp) in enumerate(((0 * dq, dq), (dq, 0 * dq))):
+                Qs = []
+                for sgn in (1, -1):
+                    Fz, Fx, e_arm, h, th, g, _, _ = local(r, sgn * qp, sgn * qdp)
+                    Qs.append((h + e_arm * th) * Fz - g * Fx)
+                out[k, :, j] = -(Qs[0] - Qs[1]) / (2 * eps)
+        return out
+
+    CK = quad_vec(integrand, r0, r1, points=breaks, epsabs=0, epsrel=1e-11, limit=400)[0]
+    Cq, Kq = CK
+    # every in-plane block is non-zero here (so a dropped term would show)
+    lag = [i for i, k in enumerate(gs.kinds) if k == "lag"]
+    ft = [i for i, k in enumerate(gs.kinds) if k != "lag"]
+    for A in (Cl[0], Kl[0]):
+        for blk in (np.ix_(lag, lag), np.ix_(lag, ft), np.ix_(ft, lag)):
+            assert np.min(np.abs(A[blk])) > 1e-4 * np.max(np.abs(A))
+    np.testing.assert_allclose(C, Cq, rtol=1e-8, atol=1e-9 * np.max(np.abs(Cq)))
+    np.testing.assert_allclose(K, Kq, rtol=1e-8, atol=1e-9 * np.max(np.abs(Kq)))
+
+
+def test_load_tilt_against_a_nested_quadrature():
+    """K_tilt_ij = int F_z0 w_0'(r) int_e^r g_i' g_j' ds dr with the steady normal load
+    F_z0 of Johnson's model at the same operating point, the inner integral by quad_vec
+    from the lag hinge, the outer by quad_vec."""
+    from scipy.integrate import quad_vec
+
+    case, gs, n, psi, op, r0, r1, breaks, local = _term_setup()
+    T = LagAero(case, gs, gauss_points=8).load_tilt(np.array([psi]), op)[0]
+    e = case.rotor.e_lag
+    nodes = list(gs.fem.nodes[1:-1])
+
+    def dgdg(s):
+        dg = gs.lag_shapes([s])[1][:, 0]
+        return np.outer(dg, dg)
+
+    def outer(r):
+        Fz, _, _, _, _, _, _, w0p = local(r, np.zeros(n), np.zeros(n))
+        inner = quad_vec(dgdg, e, r, points=[x for x in nodes if x < r] or None, epsabs=0,
+                         epsrel=1e-12)[0]
+        return Fz * w0p * inner
+
+    want = quad_vec(outer, r0, r1, points=breaks, epsabs=0, epsrel=1e-10, limit=400)[0]
+    lag = [i for i, k in enumerate(gs.kinds) if k == "lag"]
+    assert np.min(np.abs(want[np.ix_(lag, lag)])) > 0
+    np.testing.assert_allclose(T, want, rtol=1e-8, atol=1e-10 * np.max(np.abs(want)))
+
+
+# ---------------------------------------------------------------------------------------
+# dampers, Floquet, labels
+# ---------------------------------------------------------------------------------------
+def test_stiff_elastomer_branch_is_the_viscous_damper_on_the_elastic_blade():
+    """A Zener branch (k, c) in series: as k -> inf the blade's roots approach those with
+    the viscous damper c (difference O(1/k): ten times stiffer, ten times closer); the
+    branch state adds one real root near -k/(c Omega)."""
+    c = 2.0e4
+    visc = upper(np.linalg.eigvals(np.asarray(fb.build_system(
+        rigid_like(0.1, 0.03, 0.005, damper=LagDamper(model="viscous", c=c)))(0.0))))
+    diffs = []
+    for k in (1e8, 1e9):
+        sysk = fb.build_system(rigid_like(0.1, 0.03, 0.005, damper=LagDamper(
+            model="elastomeric", k_inf=0.0, k=[k], c=[c])))
+        ev = np.linalg.eigvals(np.asarray(sysk(0.0)))
+        assert sysk.n == 5
+        real = ev[np.abs(ev.imag) < 1e-9].real
+        assert real.min() == pytest.approx(-k / (c * OM), rel=0.01)
+        diffs.append(np.max(np.abs(upper(ev) - visc)))
+    assert diffs[1] < 0.15 * diffs[0]
+    assert diffs[1] < 1e-3
+
+
+def test_floquet_in_hover_is_the_constant_eigenvalues_and_modes_are_named():
+    """Hover: A is constant, Floquet exponents = eig(A) (exactly, up to the engine's
+    integration error), damper states included; fb.analyze names the lag mode 'lag'."""
+    case = rigid_like(0.15, 0.04, 0.01, damper=LagDamper(model="elastomeric", k_inf=2e4,
+                                                         k=[6e4], c=[3e3]),
+                      torsion_modes=1, EI=3e6)
+    res = fb.analyze(case)
+    A = np.asarray(res.system(0.0))
+    assert A.shape == (7, 7)
+    np.testing.assert_allclose(np.sort_complex(res.exponents),
+                               np.sort_complex(np.linalg.eigvals(A)), atol=1e-9)
+    assert res.kinds == ("bending", "torsion", "lag")
+    assert res.kind_shares.shape == (7, 3)
+    lag_root = int(np.argmin(np.abs(res.exponents.imag - 0.7)))
+    assert res.mode_kind[lag_root] == "lag"
+    assert "a1" in fb.rotor.system._Assembler([res.case], fb.generalized(res.case)).state_labels
+    text = res.table()
+    assert "lag damper states" in text and " lag " in text
+
+
+def test_bad_input_names_the_key():
+    case = rigid_like(0.1, 0.03, 0.01)
+    for key, value, match in (("flight.mu", 0.2, "forward flight"),
+                              ("flight.theta_1s", 0.02, "cyclic"),
+                              ("flight.theta_1c", -0.02, "cyclic")):
+        with pytest.raises(CaseError, match=match) as e:
+            fb.build_system(case.with_(**{key: value}))
+        assert e.value.field == key
+    with pytest.raises(CaseError) as e:
+        fb.analyze(case.with_(**{"flight.inflow": None, "flight.C_T": 0.005}))
+    assert e.value.field == "flight.C_T"
+    with pytest.raises(CaseError) as e:      # negative thrust: no momentum inflow
+        elastic_lag_equilibrium(case.with_(**{"flight.inflow": None, "flight.theta_0": -0.1}))
+    assert e.value.field == "flight.theta_0"
