@@ -368,3 +368,35 @@ def test_bad_input_names_the_key():
     with pytest.raises(CaseError) as e:      # negative thrust: no momentum inflow
         elastic_lag_equilibrium(case.with_(**{"flight.inflow": None, "flight.theta_0": -0.1}))
     assert e.value.field == "flight.theta_0"
+
+
+# ---------------------------------------------------------------------------------------
+# the bundled case, maps and the command line
+# ---------------------------------------------------------------------------------------
+def test_bundled_elastic_lag_case_map_equals_its_points_and_names_the_lag_mode():
+    case = fb.load_case("ch34_lag")
+    assert fb.generalized(case).kinds == ("bending", "bending", "torsion", "lag")
+    cs, th = [0.0, 4000.0], [0.08, 0.14]
+    m = fb.stability_map(case, **{"rotor.lag_damper.c": cs, "flight.theta_0": th},
+                         progress=False, workers=1)
+    assert m.shape == (2, 2) and np.all(m.status == "ok")
+    for i, c in enumerate(cs):
+        for j, t in enumerate(th):
+            res = fb.analyze(case.with_(**{"rotor.lag_damper.c": c, "flight.theta_0": t}))
+            # the map's multipliers to MAP_RTOL = 1e-4: Re s to 1.6e-5 (fb.analyze: 1e-9)
+            assert m.max_real_exponent[i, j] == pytest.approx(
+                float(res.exponents.real.max()), abs=3e-5)
+    assert np.all(m.kind == "lag")
+    # the damper damps the lag mode
+    assert np.all(m.max_real_exponent[1] < m.max_real_exponent[0] - 0.03)
+
+
+def test_cli_floquet_of_the_elastic_lag_case(tmp_path, capsys):
+    from floquet_blade.cli import main
+
+    assert main(["floquet", "ch34_lag", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "q = B1, B2, T1, L1" in out and " lag " in out
+    assert (tmp_path / "ch34_lag-floquet-mu0-kappa0.5.png").exists()
+    assert main(["floquet", "ch34_lag", "--mu", "0.2", "--no-plot"]) != 0
+    assert "flight.mu" in capsys.readouterr().err

@@ -193,6 +193,19 @@ def _kind_shares(v: np.ndarray, kinds: tuple[str, ...], weights) -> np.ndarray:
                         np.nan)
 
 
+def _lag_kinds(v: np.ndarray, kinds: tuple[str, ...], weights) -> list[str] | None:
+    """``bending``/``torsion``/``lag`` by the largest strain-energy share for a blade with
+    lag coordinates (None otherwise: the torsion share decides)."""
+    if weights is None or "lag" not in kinds:
+        return None
+    from ..rotor.blade_system import mode_kind_shares
+    from ..rotor.system import KINDS
+
+    Ms, Ks, omega = weights
+    sh = np.asarray(mode_kind_shares(v, kinds, Ms, Ks, omega))
+    return [KINDS[int(i)] for i in np.argmax(sh, axis=-1)]
+
+
 def _mode_vector(res, k: int, mult: np.ndarray) -> np.ndarray:
     """The least-stable mode's state vector (``k`` its index in ``res.multipliers``)."""
     ms = getattr(res, "mode_mean_square", None)
@@ -254,9 +267,12 @@ def _fill_all(rec, pairs, kinds, nmax: int, weights=None) -> None:
                 rec["kind"][j] = ""
                 rec["error"][j] = f"mode kind not determined: {_error_text(exc)}"
         return
-    for j, share in zip(js, shares):
+    lag = _lag_kinds(np.stack([v for _, v in vecs]), kinds, weights)
+    for k, (j, share) in enumerate(zip(js, shares)):
         rec["torsion_share"][j] = float(share)
         rec["kind"][j] = "torsion" if share > 0.5 else "bending"
+        if lag is not None:
+            rec["kind"][j] = lag[k]
 
 
 def _frozen(rec, js: list[int], system: _System, nf: int) -> None:
