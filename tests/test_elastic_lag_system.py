@@ -205,14 +205,15 @@ def _term_setup():
     rstar = -mu * Rr * math.sin(psi)
     breaks = sorted(set(gs.fem.nodes[1:-1]) | {rstar})
 
-    def local(r, q, qd):
+    def local(r, q, qd, side=None):
         """Johnson's loads at r with the perturbation (q, qd) about (q0, q0d), and the
-        arms and shapes there."""
+        arms and shapes there; on the flow side of the operating point, or on ``side``
+        (True: forward) when given."""
         h, dh, th = (x[:, 0] for x in gs.shapes([r]))
         g, dg = (x[:, 0] for x in gs.lag_shapes([r]))
         c = np.interp(r, (0.35, 7.0), (0.5, 0.3))
         UT0 = Om * (r + mu * Rr * math.sin(psi))
-        fwd = UT0 >= 0
+        fwd = UT0 >= 0 if side is None else side
         s_arm = (0.75 - xea) * c if fwd else (0.25 - xea) * c
         e_arm = (xea - x_ac) * c if fwd else (xea - x_cp) * c
         w0p = dh @ q0
@@ -254,7 +255,7 @@ def test_every_in_plane_term_against_johnsons_loads_integrated_by_quad():
     # and the cubic steady deflection make the in-plane integrands of degree up to 11:
     # at 6 elements the default is within 1e-5 of these)
     la = LagAero(case, gs, gauss_points=8)
-    Cl, Kl = la.matrices(np.array([psi]), op, tilt=False)
+    Cl, Kl = la.matrices(np.array([psi]), op, tilt=False, leibniz=False)
     _, Ca, Ka = AeroModel(case, gs, gauss_points=8).matrices(mu=0.4, psi=np.array([psi]))
     C, K = Ca[0] + Cl[0], Ka[0] + Kl[0]
     eps = 1e-3
@@ -282,6 +283,49 @@ def test_every_in_plane_term_against_johnsons_loads_integrated_by_quad():
             assert np.min(np.abs(A[blk])) > 1e-4 * np.max(np.abs(A))
     np.testing.assert_allclose(C, Cq, rtol=1e-8, atol=1e-9 * np.max(np.abs(Cq)))
     np.testing.assert_allclose(K, Kq, rtol=1e-8, atol=1e-9 * np.max(np.abs(Kq)))
+
+
+def test_the_reversed_flow_boundary_term_against_a_moving_boundary_quadrature():
+    """F_x jumps at U_T = 0 (reversed flow: sigma U_P^2); a lag perturbation moves the
+    boundary. The generalized in-plane forces integrated by quad_vec on either side of the
+    perturbed boundary (found by brentq), differentiated by central differences, are
+    C_a + C_l, K_a + K_l with the boundary's Leibniz term (h = 1e-5: the boundary's motion
+    makes Q(h) non-polynomial, O(h^2) relative error)."""
+    from scipy.integrate import quad_vec
+    from scipy.optimize import brentq
+
+    case, gs, n, psi, op, r0, r1, breaks, local = _term_setup()
+    la = LagAero(case, gs, gauss_points=8)
+    Cl, Kl = la.matrices(np.array([psi]), op, tilt=False)
+    C0, K0 = la.matrices(np.array([psi]), op, tilt=False, leibniz=False)
+    _, Ca, Ka = AeroModel(case, gs, gauss_points=8).matrices(mu=0.4, psi=np.array([psi]))
+    C, K = Ca[0] + Cl[0], Ka[0] + Kl[0]
+    assert np.max(np.abs(Cl[0] - C0[0])) > 1e-4 * np.max(np.abs(Cl[0]))   # it matters
+    ro = case.rotor
+    Om, Rr = ro.omega, ro.radius
+    V = 0.4 * Om * Rr * math.cos(psi)
+
+    def Qvec(q, qd):
+        def UT(r):
+            g, dg = (x[:, 0] for x in gs.lag_shapes([r]))
+            return Om * (r + 0.4 * Rr * math.sin(psi)) + g @ qd + V * (dg @ q)
+        rb = brentq(UT, r0 + 0.5, r1 - 0.5, xtol=1e-15, rtol=1e-15)
+
+        def integrand(r):
+            Fz, Fx, e_arm, h, th, g, _, _ = local(r, q, qd, side=UT(r) >= 0)
+            return (h + e_arm * th) * Fz - g * Fx
+        pts = sorted(set([b for b in breaks if abs(b - rb) > 1e-9]) | {rb})
+        return quad_vec(integrand, r0, r1, points=pts, epsabs=0, epsrel=1e-12, limit=400)[0]
+
+    eps = 1e-5
+    Cq, Kq = np.zeros((n, n)), np.zeros((n, n))
+    for j in range(n):
+        dq = np.zeros(n)
+        dq[j] = eps
+        Cq[:, j] = -(Qvec(0 * dq, dq) - Qvec(0 * dq, -dq)) / (2 * eps)
+        Kq[:, j] = -(Qvec(dq, 0 * dq) - Qvec(-dq, 0 * dq)) / (2 * eps)
+    np.testing.assert_allclose(C, Cq, rtol=1e-6, atol=1e-7 * np.max(np.abs(Cq)))
+    np.testing.assert_allclose(K, Kq, rtol=1e-6, atol=1e-7 * np.max(np.abs(Kq)))
 
 
 def test_load_tilt_against_a_nested_quadrature():

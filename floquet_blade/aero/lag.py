@@ -176,10 +176,11 @@ class LagAero:
         Fz, _, _, st, _ = self.steady_loads(psi, op)
         return np.sum(st["w"] * Fz, axis=-1)
 
-    def matrices(self, psi, op: OperatingPoint, *, tilt: bool = True
+    def matrices(self, psi, op: OperatingPoint, *, tilt: bool = True, leibniz: bool = True
                  ) -> tuple[np.ndarray, np.ndarray]:
         """``(C, K)``, each ``(m, n, n)`` (SI, physical time): the terms of the module notes
-        to add to the flap-torsion ``C_a(psi)``, ``K_a(psi)``."""
+        to add to the flap-torsion ``C_a(psi)``, ``K_a(psi)``; ``tilt`` and ``leibniz``
+        switch the load tilt and the reversed-flow boundary's term (for tests)."""
         a = self.case.aero
         Om = self.case.rotor.omega
         st, sh = self.state(psi, op)
@@ -200,7 +201,51 @@ class LagAero:
              - integ(L, p.dFz_dUT * V, dg) - integ(L, p.dFz_dUP * Om * w0p, g))
         if tilt:
             K = K - self.load_tilt(psi, op)
+        if leibniz and a.reversed_flow and self.case.mu > 0:
+            Cb, Kb = self.boundary(psi, op)
+            C, K = C - Cb, K - Kb
         return C, K
+
+    def boundary(self, psi, op: OperatingPoint) -> tuple[np.ndarray, np.ndarray]:
+        """The reversed-flow boundary's (Leibniz) term ``(C_b, K_b)``, ``(m, n, n)``.
+
+        ``F_x`` jumps by ``J = f (U_P-^2 + U_P+^2)`` (``f = 1/2 rho a c``; ``2 f U_P0^2``
+        without a steady pitch rate) at ``r* = -mu R sin(psi)``, where ``U_T = 0``; a lag
+        perturbation moves the boundary by ``-dU_T(r*) / Omega``, so ``Q_v,i`` changes by
+        ``J g_i(r*) dU_T(r*) / Omega``: ``C_b = J g_i g_j / Omega`` and
+        ``K_b = J g_i V g_j' / Omega`` at ``r*`` (zero when ``r*`` is off the lifting span),
+        subtracted from ``C``, ``K``.
+        """
+        cs = self.case
+        R, Om, mu = cs.rotor.radius, cs.rotor.omega, cs.mu
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        m, n = psi.size, self.n
+        Cb, Kb = np.zeros((m, n, n)), np.zeros((m, n, n))
+        rs = -mu * R * np.sin(psi)
+        on = (rs > self.model.r0) & (rs < self.model.r1)
+        if not np.any(on):
+            return Cb, Kb
+        k = np.flatnonzero(on)
+        r = rs[k]
+        h, dh, th = (np.asarray(x, float) for x in self.structure.shapes(r))
+        g, dg = (np.asarray(x, float) for x in self.structure.lag_shapes(r))
+        q0 = np.broadcast_to(np.asarray(op.q0, float), (m, n))[k]
+        q0d = np.broadcast_to(np.asarray(op.q0_dot, float), (m, n))[k]
+        V = mu * Om * R * np.cos(psi[k])
+        # U_P0 on either side (the arm s_sigma of the pitch rate differs): the jump is
+        # F_x(r*-) - F_x(r*+) = f (U_P-^2 + U_P+^2)
+        c = cs.blade.at("chord", r)
+        x = np.asarray(cs.x_ea_at(r), dtype=float)
+        base = (op.inflow * Om * R + np.einsum("pj,jp->p", q0d, h)
+                + V * np.einsum("pj,jp->p", q0, dh))
+        rate = np.einsum("pj,jp->p", q0d, th)
+        up_f = base - (0.75 - x) * c * rate
+        up_r = base - (0.25 - x) * c * rate
+        f = 0.5 * cs.aero.rho * cs.aero.lift_slope * c
+        w = f * (up_f ** 2 + up_r ** 2) / Om
+        Cb[k] = np.einsum("p,ip,jp->pij", w, g, g)
+        Kb[k] = np.einsum("p,ip,jp->pij", w * V, g, dg)
+        return Cb, Kb
 
     def load_tilt(self, psi, op: OperatingPoint) -> np.ndarray:
         """``int F_z0 w_0'(r) int_e^r g_i' g_j' ds dr``, ``(m, n, n)`` (module notes)."""
