@@ -400,18 +400,96 @@ def test_floquet_in_hover_is_the_constant_eigenvalues_and_modes_are_named():
 
 def test_bad_input_names_the_key():
     case = rigid_like(0.1, 0.03, 0.01)
-    for key, value, match in (("flight.mu", 0.2, "forward flight"),
-                              ("flight.theta_1s", 0.02, "cyclic"),
-                              ("flight.theta_1c", -0.02, "cyclic")):
-        with pytest.raises(CaseError, match=match) as e:
-            fb.build_system(case.with_(**{key: value}))
-        assert e.value.field == key
     with pytest.raises(CaseError) as e:
         fb.analyze(case.with_(**{"flight.inflow": None, "flight.C_T": 0.005}))
     assert e.value.field == "flight.C_T"
     with pytest.raises(CaseError) as e:      # negative thrust: no momentum inflow
         elastic_lag_equilibrium(case.with_(**{"flight.inflow": None, "flight.theta_0": -0.1}))
     assert e.value.field == "flight.theta_0"
+    with pytest.raises(CaseError) as e:      # nothing holds the blade in the plane
+        elastic_lag_equilibrium(case.with_(**{"rotor.lag_spring": 0.0}))
+    assert e.value.field == "rotor.lag_spring"
+
+
+# ---------------------------------------------------------------------------------------
+# forward flight
+# ---------------------------------------------------------------------------------------
+def test_forward_flight_approaches_the_rigid_flap_lag_blade_at_the_ordering_rate():
+    """mu = 0.3 with the reversed-flow boundary on the span (hinges on the axis): the
+    periodic equilibrium (harmonic balance of the linear forced blade) and the Floquet
+    exponents about it against the rigid flap-lag blade (its harmonic-balance equilibrium
+    of the exact nonlinear equations, Floquet of its Jacobian). Halving (theta, lambda,
+    c_d0) -> (s, s, s^2): the flap exponent's difference falls by 4, the lag exponent's by
+    more than 10 (measured 16.5, 13.8); the flap harmonics (beta_0, beta_1c, beta_1s) by
+    8 (O(eps^3): the flap equation to O(eps)). The lag equilibrium is the linear one (its
+    O(eps^2) quadratic forcing left out: it enters the perturbation only through dropped
+    terms), so zeta's harmonics are not compared."""
+    errs, herr = [], []
+    for s in (1.0, 0.5, 0.25):
+        case = rigid_like(0.2 * s, 0.05 * s, 0.01 * s * s, EI=1e10).with_(mu=0.3)
+        gs = fb.generalized(case)
+        nu = np.sqrt(gs.omega_squared) / OM
+        blade, flight, _, _ = flap_lag_from_case(case, nu_zeta=float(nu[1]))
+        rig = fb.equilibrium(blade.with_(nu_beta=max(1.0, float(nu[0]))), flight,
+                             inflow=flight.inflow)
+        res = fb.analyze(case)
+        assert res.status == 0
+        eq = elastic_lag_equilibrium(case)
+        assert eq.interpolation_error < 1e-7 and not eq.hover
+        h, he = rig.harmonics(), eq.harmonics()
+        herr.append(np.abs(np.array([he["0"][0], he["1c"][0], he["1s"][0]]) / R
+                           - [h["beta_0"], h["beta_1c"], h["beta_1s"]]))
+        e = np.sort_complex(res.exponents)[::2]            # flap, lag (Im < 0 members)
+        er = np.sort_complex(rig.floquet().exponents)[::2]
+        errs.append(np.abs(e - er))
+        if s == 1.0:
+            assert abs(e[1].real - er[1].real) < 0.06 * abs(er[1].real)
+    errs, herr = np.array(errs), np.array(herr)
+    np.testing.assert_allclose(errs[:-1, 0] / errs[1:, 0], 4.0, rtol=0.1)
+    assert np.all(errs[:-1, 1] / errs[1:, 1] > 10.0)
+    assert np.all(herr[:-1] / herr[1:] > 6.0), herr
+
+
+def test_forward_flight_floquet_equals_the_time_domain_growth_per_rev():
+    """The monodromy's least-stable multiplier against fb.simulate of the same periodic
+    system over 4 revolutions (DOP853, rtol 1e-11), the state at each revolution projected
+    on the mode's left eigenvector: the ratios are the multiplier (a linear system: to the
+    integrators' errors), with an elastomeric damper's state in the state vector."""
+    case = rigid_like(0.15, 0.04, 0.01, EI=3e6,
+                      damper=LagDamper(model="elastomeric", k_inf=2e4, k=[6e4],
+                                       c=[3e3])).with_(mu=0.25)
+    res = fb.analyze(case)
+    sysp = res.system
+    assert sysp.n == 5 and sysp.edges
+    Q = np.asarray(res.floquet.monodromy)
+    lam, W = np.linalg.eig(Q.T)                                   # left eigenvectors
+    k = int(np.argmax(np.abs(lam)))
+    assert abs(lam[k]) == pytest.approx(res.spectral_radius, rel=1e-12)
+    x0 = np.linspace(1.0, -0.5, sysp.n)
+    sim = fb.simulate(sysp, x0, periods=4, samples_per_period=4, rtol=1e-11)
+    xs = sim.x[::4]
+    c = xs @ W[:, k]
+    ratios = c[1:] / c[:-1]
+    np.testing.assert_allclose(ratios, lam[k], rtol=1e-7)
+
+
+def test_forward_flight_equilibrium_converges_and_hover_is_its_limit():
+    """The collocation levels agree to the tolerance; a vanishing cyclic pitch in hover
+    takes the periodic path and gives the constant equilibrium and the hover exponents."""
+    case = rigid_like(0.15, 0.04, 0.01, EI=3e6, torsion_modes=1)
+    hov = elastic_lag_equilibrium(case)
+    per = elastic_lag_equilibrium(case.with_(**{"flight.theta_1s": 1e-12}))
+    assert not per.hover and per.interpolation_error < 1e-9
+    np.testing.assert_allclose(per.samples, np.broadcast_to(hov.q0, per.samples.shape),
+                               rtol=1e-9, atol=1e-12 * np.max(np.abs(hov.q0)))
+    e0 = np.sort_complex(fb.analyze(case).exponents)
+    e1 = np.sort_complex(fb.analyze(case.with_(**{"flight.theta_1s": 1e-12})).exponents)
+    np.testing.assert_allclose(e1, e0, atol=1e-9)
+    ff = elastic_lag_equilibrium(case.with_(mu=0.3))
+    assert ff.interpolation_error < 1e-7
+    q, dq = ff.state(ff.psi)
+    np.testing.assert_allclose(q, ff.samples, atol=1e-12 * np.max(np.abs(ff.samples)))
+    assert "forward flight" in ff.table()
 
 
 # ---------------------------------------------------------------------------------------
@@ -442,5 +520,3 @@ def test_cli_floquet_of_the_elastic_lag_case(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "q = B1, B2, T1, L1" in out and " lag " in out
     assert (tmp_path / "ch34_lag-floquet-mu0-kappa0.5.png").exists()
-    assert main(["floquet", "ch34_lag", "--mu", "0.2", "--no-plot"]) != 0
-    assert "flight.mu" in capsys.readouterr().err

@@ -95,6 +95,7 @@ class LagAero:
         self.structure = structure
         self.model = AeroModel(case, structure, gauss_points=gauss_points)
         self.n = len(structure.kinds)
+        self._full = None                  # int_e^r_k g_i' g_j' ds at the nodes (tilt)
 
     # -- what the section sees -----------------------------------------------------------
     def pitch(self, r: np.ndarray, psi: np.ndarray) -> np.ndarray:
@@ -200,7 +201,7 @@ class LagAero:
              + integ(g, p.dFx_dUP * Om * w0p, g) + integ(g, p.dFx_dtheta, th)
              - integ(L, p.dFz_dUT * V, dg) - integ(L, p.dFz_dUP * Om * w0p, g))
         if tilt:
-            K = K - self.load_tilt(psi, op)
+            K = K - self._tilt(st, sh, p_loads=None)
         if leibniz and a.reversed_flow and self.case.mu > 0:
             Cb, Kb = self.boundary(psi, op)
             C, K = C - Cb, K - Kb
@@ -249,13 +250,42 @@ class LagAero:
 
     def load_tilt(self, psi, op: OperatingPoint) -> np.ndarray:
         """``int F_z0 w_0'(r) int_e^r g_i' g_j' ds dr``, ``(m, n, n)`` (module notes)."""
-        Fz, _, _, st, _ = self.steady_loads(psi, op)
+        st, sh = self.state(psi, op)
+        return self._tilt(st, sh)
+
+    def _tilt(self, st, sh, p_loads=None) -> np.ndarray:
+        from .loads import loads_unchecked
+
+        a = self.case.aero
+        Fz, _ = loads_unchecked(st["theta"], st["UT"], st["UP0"], a.c_d0 / a.lift_slope,
+                                bool(a.reversed_flow))
+        Fz = st["factor"] * Fz
         r, w, w0p = st["r"], st["w"], st["w0p"]
-        inner = _inner_lag(self.structure, r.ravel()).reshape(self.n, self.n, *r.shape)
+        if not np.any(w0p):
+            return np.zeros((r.shape[0], self.n, self.n))
+        if getattr(self, "_full", None) is None:
+            self._full = _inner_table(self.structure)
+        inner = _inner_lag(self.structure, r.ravel(), self._full).reshape(self.n, self.n,
+                                                                          *r.shape)
         return np.einsum("ijmk,mk->mij", inner, w * Fz * w0p)
 
 
-def _inner_lag(structure, rr: np.ndarray) -> np.ndarray:
+def _inner_table(structure) -> np.ndarray:
+    """``int_e^{r_k} g_i' g_j' ds`` at the element nodes ``r_k``: ``(n, n, nodes)``."""
+    from ..structure.elements import gauss_rule
+
+    xi, wq = gauss_rule(4)
+    nodes = np.asarray(structure.fem.nodes, dtype=float)
+    n = len(structure.kinds)
+    l = np.diff(nodes)
+    s = (nodes[:-1, None] + l[:, None] * xi).ravel()
+    _, dg = structure.lag_shapes(s)
+    dg = np.asarray(dg, float).reshape(n, nodes.size - 1, xi.size)
+    per = np.einsum("ieg,jeg,g,e->ije", dg, dg, wq, l)
+    return np.concatenate([np.zeros((n, n, 1)), np.cumsum(per, axis=-1)], axis=-1)
+
+
+def _inner_lag(structure, rr: np.ndarray, full: np.ndarray | None = None) -> np.ndarray:
     """``int_e^r g_i'(s) g_j'(s) ds`` at radii ``rr``: ``(n, n, len(rr))``, exact per
     element (``g'`` is quadratic on an element, the products of degree 4)."""
     from ..structure.elements import gauss_rule
@@ -263,16 +293,13 @@ def _inner_lag(structure, rr: np.ndarray) -> np.ndarray:
     xi, wq = gauss_rule(4)
     nodes = np.asarray(structure.fem.nodes, dtype=float)
     n = len(structure.kinds)
-    l = np.diff(nodes)
-    full = np.zeros((n, n, nodes.size))
-    for k in range(nodes.size - 1):
-        _, dg = structure.lag_shapes(nodes[k] + l[k] * xi)
-        full[:, :, k + 1] = full[:, :, k] + np.einsum("ig,jg,g->ij", dg, dg, l[k] * wq)
+    if full is None:
+        full = _inner_table(structure)
     rr = np.atleast_1d(np.asarray(rr, dtype=float))
     k = np.clip(np.searchsorted(nodes, rr, side="right") - 1, 0, nodes.size - 2)
     d = rr - nodes[k]
     s = nodes[k][:, None] + d[:, None] * xi
     _, dg = structure.lag_shapes(s.ravel())
-    dg = dg.reshape(n, rr.size, xi.size)
+    dg = np.asarray(dg, float).reshape(n, rr.size, xi.size)
     part = np.einsum("ipg,jpg,g,p->ijp", dg, dg, wq, d)
     return full[:, :, k] + part

@@ -49,22 +49,32 @@ __all__ = ["ElasticLagEquilibrium", "elastic_lag_equilibrium", "LagTerms", "lag_
 
 @dataclass(frozen=True, eq=False)
 class ElasticLagEquilibrium:
-    """The steady deflection of an elastic blade with lag coordinates (hover).
+    """The steady (hover) or periodic (forward flight) deflection of an elastic blade with
+    lag coordinates.
 
     Attributes
     ----------
     case : Case
     q0 : ndarray ``(n,)``
-        Steady generalized coordinates (order of ``labels``).
+        Steady generalized coordinates (order of ``labels``); in forward flight their mean
+        over the revolution.
     labels : tuple of str
     inflow : float
         Uniform inflow ratio ``lambda`` used.
     inflow_source : str
         ``"flight.inflow"`` or ``"momentum"`` (of the blade's own thrust).
     C_T : float
-        Thrust coefficient ``N_b int F_z dr / (rho pi R^2 (Omega R)^2)`` at the equilibrium.
+        Thrust coefficient ``N_b <int F_z dr> / (rho pi R^2 (Omega R)^2)`` at the equilibrium.
     residual : float
-        ``|K q_0 - Q_0| / |Q_0|`` of the linear solve.
+        Relative residual of the linear solve.
+    hinge_angle : float
+        Lag hinge angle ``phi . q0`` (rad; the mean in forward flight).
+    psi, samples : ndarray
+        Forward flight: the collocation azimuths ``(N,)`` and ``q0`` there ``(N, n)``;
+        hover: ``[0]`` and ``q0[None]``.
+    interpolation_error : float
+        Forward flight: the largest change of ``q0`` (relative to its largest value) between
+        the last two collocation levels; 0 in hover (exact).
     """
 
     case: Case
@@ -74,39 +84,94 @@ class ElasticLagEquilibrium:
     inflow_source: str
     C_T: float
     residual: float
-    hinge_angle: float = field(default=0.0)
+    hinge_angle: float = 0.0
+    psi: np.ndarray = field(default_factory=lambda: np.zeros(1), repr=False)
+    samples: np.ndarray | None = field(default=None, repr=False)
+    interpolation_error: float = 0.0
+
+    @property
+    def hover(self) -> bool:
+        return self.samples is None or self.samples.shape[0] == 1
+
+    def state(self, psi) -> tuple[np.ndarray, np.ndarray]:
+        """``(q0(psi), dq0/dpsi(psi))``, each ``(m, n)``: trigonometric interpolation of the
+        collocation samples (constant in hover)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        if self.hover:
+            n = self.q0.size
+            return np.broadcast_to(self.q0, (psi.size, n)).copy(), np.zeros((psi.size, n))
+        return _trig(self.samples, psi)
+
+    def harmonics(self) -> dict[str, np.ndarray]:
+        """Mean, cosine and sine first harmonics of each coordinate: ``{"0", "1c", "1s"}``."""
+        if self.hover:
+            z = np.zeros_like(self.q0)
+            return {"0": self.q0.copy(), "1c": z, "1s": z.copy()}
+        N = self.samples.shape[0]
+        c = np.fft.rfft(self.samples, axis=0) / N
+        return {"0": c[0].real, "1c": 2 * c[1].real, "1s": -2 * c[1].imag}
 
     def table(self) -> str:
         """The steady coordinates, the lag hinge angle and the thrust."""
-        lines = [f"{self.case.name}: elastic blade equilibrium (hover), lambda = "
-                 f"{self.inflow:.6g} ({self.inflow_source}), C_T = {self.C_T:.6g}",
-                 *(f"  {lab:>4} = {v:+.6e}" for lab, v in zip(self.labels, self.q0)),
-                 f"  lag hinge angle zeta_0 = {self.hinge_angle:+.6e} rad "
-                 f"(linear solve residual {self.residual:.2e})"]
+        kind = "hover" if self.hover else f"forward flight, mu = {self.case.mu:g}"
+        lines = [f"{self.case.name}: elastic blade equilibrium ({kind}), lambda = "
+                 f"{self.inflow:.6g} ({self.inflow_source}), C_T = {self.C_T:.6g}"]
+        hm = self.harmonics()
+        for k, lab in enumerate(self.labels):
+            extra = "" if self.hover else (f"   1c {hm['1c'][k]:+.4e}   1s {hm['1s'][k]:+.4e}")
+            lines.append(f"  {lab:>4} = {self.q0[k]:+.6e}{extra}")
+        lines.append(f"  lag hinge angle zeta_0 = {self.hinge_angle:+.6e} rad (linear solve "
+                     f"residual {self.residual:.2e}"
+                     + ("" if self.hover else f", interpolation error "
+                        f"{self.interpolation_error:.1e}") + ")")
         return "\n".join(lines)
 
     def __str__(self) -> str:
         return self.table()
 
 
+def _trig(samples: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Trigonometric interpolant of equally spaced periodic samples ``(N, n)`` and its
+    derivative at ``psi``."""
+    N = samples.shape[0]
+    c = np.fft.fft(samples, axis=0) / N
+    k = np.fft.fftfreq(N, 1.0 / N)
+    if N % 2 == 0:                       # split the Nyquist mode: a real interpolant
+        c = np.concatenate([c, c[N // 2:N // 2 + 1]], axis=0)
+        c[N // 2] *= 0.5
+        c[-1] *= 0.5
+        k = np.concatenate([k, [N // 2]])
+        k[N // 2] = -N // 2
+    e = np.exp(1j * np.outer(psi, k))
+    return (e @ c).real, ((1j * k) * e @ c).real
+
+
+def _diff_matrix(N: int) -> np.ndarray:
+    """Fourier spectral differentiation on ``N`` (even) equally spaced points of
+    ``[0, 2 pi)``: ``D_jk = (-1)^(j-k) cot((j-k) pi / N) / 2`` (Trefethen, *Spectral
+    Methods in MATLAB*, ch. 3)."""
+    j = np.arange(N)
+    d = j[:, None] - j[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        D = 0.5 * (-1.0) ** d / np.tan(d * np.pi / N)
+    D[d == 0] = 0.0
+    return D
+
+
 def _check_supported(case: Case) -> None:
     fl = case.flight
-    if case.mu != 0.0:
-        raise CaseError("flight.mu", case.mu,
-                        "0 (hover) for an elastic blade with lag modes (model.lag_modes > 0): "
-                        "its periodic equilibrium in forward flight is not implemented yet "
-                        "(lag_modes = 0 for the flap-torsion blade in forward flight, or the "
-                        "rigid flap-lag blade, [model] blade = \"rigid\")")
-    for k in ("theta_1c", "theta_1s"):
-        if float(getattr(fl, k, 0.0) or 0.0) != 0.0:
-            raise CaseError(f"flight.{k}", getattr(fl, k),
-                            "0 for an elastic blade with lag modes: cyclic pitch makes the "
-                            "equilibrium periodic, which is not implemented for it yet")
     if getattr(fl, "C_T", None) is not None:
         raise CaseError("flight.C_T", fl.C_T,
                         "not available for an elastic blade with lag modes (no thrust trim "
                         "of the elastic blade yet): give flight.theta_0 and flight.inflow, "
                         "or neither inflow nor C_T (momentum inflow of the blade's own thrust)")
+
+
+def is_hover(case: Case) -> bool:
+    """No advance ratio and no cyclic pitch: the elastic equilibrium is constant."""
+    fl = case.flight
+    return (case.mu == 0.0 and float(getattr(fl, "theta_1c", 0.0) or 0.0) == 0.0
+            and float(getattr(fl, "theta_1s", 0.0) or 0.0) == 0.0)
 
 
 def _law(case: Case) -> DamperStateSpace | None:
@@ -122,15 +187,22 @@ def _flap_torsion_stiffness(case: Case, structure, gauss_points=None) -> np.ndar
     return K[0]
 
 
-def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | None = None
+def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | None = None,
+                            tol: float = 1e-9, max_points: int = 512
                             ) -> ElasticLagEquilibrium:
-    """The steady deflection ``q_0`` of an elastic blade with lag coordinates, in hover.
+    """The steady deflection ``q_0`` of an elastic blade with lag coordinates.
+
+    Hover (``flight.mu = 0``, no cyclic): a constant, from one linear solve (exact for the
+    loads at ``q = 0``). Forward flight: the periodic solution of the linear forced system
+    ``M q_tt + C_0(psi) q_t + K_0(psi) q = Q_0(psi)`` (the blade and its loads linearized
+    at ``q = 0``, the lag damper's states included) by Fourier collocation (harmonic
+    balance) on ``N = 64, 128, ...`` azimuths until two levels agree to ``tol`` relative
+    (or ``max_points``); ``interpolation_error`` is the last difference.
 
     Parameters
     ----------
     case : Case
-        ``model.lag_modes >= 1``; hover (``flight.mu = 0``, no cyclic); ``flight.inflow``
-        or neither ``inflow`` nor ``C_T``.
+        ``model.lag_modes >= 1``; ``flight.inflow`` or neither ``inflow`` nor ``C_T``.
     structure : GeneralizedStructure, optional
         Default ``fb.generalized(case)``.
 
@@ -143,52 +215,147 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
 
         structure = generalized(case)
     _check_supported(case)
+    hover = is_hover(case)
     n = len(structure.kinds)
+    ro = case.rotor
+    Om = ro.omega
     la = LagAero(case, structure, gauss_points=gauss_points)
-    Ks = np.asarray(structure.K, float)
-    Ka = _flap_torsion_stiffness(case, structure, gauss_points)
+    am = la.model
+    Ks, Cs, Ms = (np.asarray(x, float) for x in (structure.K, structure.C, structure.M))
     phi = np.asarray(structure.lag_hinge_angle, float)
     law = _law(case)
-    Kd = (law.static_stiffness if law is not None else 0.0) * np.outer(phi, phi)
-    zero = np.zeros((1, n))
-    psi = np.array([0.0])
+    P = np.outer(phi, phi)
+    ct = ro.blades / (case.aero.rho * math.pi * ro.radius ** 2 * (Om * ro.radius) ** 2)
 
-    def solve(lam):
-        op = OperatingPoint(inflow=lam, q0=zero, q0_dot=zero)
-        _, Kl = la.matrices(psi, op, tilt=False)
-        K = Ks + Ka + Kl[0] + Kd
-        Q = la.generalized_loads(psi, op)[0]
-        try:
-            q0 = np.linalg.solve(K, Q)
-        except np.linalg.LinAlgError:
-            raise CaseError("rotor.lag_spring", case.rotor.lag_spring,
-                            "a blade that its springs, offset or damper hold in the plane: "
-                            "the elastic blade's stiffness is singular (no lag stiffness)") \
-                from None
-        res = float(np.linalg.norm(K @ q0 - Q) / max(np.linalg.norm(Q), 1e-300))
-        T = float(la.thrust(psi, OperatingPoint(inflow=lam, q0=q0[None], q0_dot=zero))[0])
-        return q0, res, T
+    # a blade that nothing holds in the plane (no lag spring, offset or static damper
+    # stiffness) has no equilibrium: the static stiffness at psi = 0 tells
+    Kd = (law.static_stiffness if law is not None else 0.0) * P
+    Ka = _flap_torsion_stiffness(case, structure, gauss_points)
+    zero1 = np.zeros((1, n))
+    K00 = Ks + Ka + la.matrices(np.array([0.0]), OperatingPoint(0.0, zero1, zero1),
+                                tilt=False)[1][0] + Kd
+    if not np.linalg.cond(K00) < 1e9:
+        raise CaseError("rotor.lag_spring", ro.lag_spring,
+                        "a blade that its springs, hinge offset or damper hold in the plane: "
+                        "the elastic blade's static stiffness is singular (no lag stiffness; "
+                        f"condition number {np.linalg.cond(K00):.3g})")
+    if hover:
+        zero = np.zeros((1, n))
+        psi = np.array([0.0])
 
-    ro = case.rotor
-    ct = ro.blades / (case.aero.rho * math.pi * ro.radius ** 2 * (ro.omega * ro.radius) ** 2)
+        def solve(lam):
+            op = OperatingPoint(inflow=lam, q0=zero, q0_dot=zero)
+            _, Kl = la.matrices(psi, op, tilt=False)
+            K = Ks + Ka + Kl[0] + Kd
+            Q = la.generalized_loads(psi, op)[0]
+            q0 = _solve(K, Q, case)
+            res = float(np.linalg.norm(K @ q0 - Q) / max(np.linalg.norm(Q), 1e-300))
+            T = float(la.thrust(psi, OperatingPoint(inflow=lam, q0=q0[None], q0_dot=zero))[0])
+            return q0[None], res, T, 0.0, psi
+    else:
+        Ma = am.mass_poly()
+        Mt = Ms + np.tensordot(am.powers(None if case.spanwise_ea else case.x_ea, case.aero)[:3],
+                               Ma, 1)
+        E = law.E if law is not None else 0.0
+        D = law.D if law is not None else 0.0
+        nd = 0 if law is None else law.states
+
+        def level(lam, N):
+            psi = 2.0 * np.pi * np.arange(N) / N
+            zero = np.zeros((N, n))
+            op = OperatingPoint(inflow=lam, q0=zero, q0_dot=zero)
+            _, Ca, Ka = am.matrices(mu=case.mu, psi=psi)
+            Cl, Kl = la.matrices(psi, op, tilt=False)
+            C = Cs + Ca + Cl + E * P
+            K = Ks + Ka + Kl + D * P
+            Q = la.generalized_loads(psi, op)                     # (N, n)
+            Dm = _diff_matrix(N)
+            S = n + nd
+            A = np.zeros((N * S, N * S))
+            b = np.zeros(N * S)
+            qi = (np.arange(N)[:, None] * S + np.arange(n)).ravel()
+            A[np.ix_(qi, qi)] = (Om ** 2 * np.kron(Dm @ Dm, Mt)
+                                 + Om * _blockdiag(C) @ np.kron(Dm, np.eye(n))
+                                 + _blockdiag(K))
+            b[qi] = Q.ravel()
+            if nd:
+                ai = (np.arange(N)[:, None] * S + n + np.arange(nd)).ravel()
+                A[np.ix_(qi, ai)] = np.kron(np.eye(N), np.outer(phi, law.C))
+                A[np.ix_(ai, ai)] = Om * np.kron(Dm, np.eye(nd)) - np.kron(np.eye(N), law.A)
+                A[np.ix_(ai, qi)] = -np.kron(np.eye(N), np.outer(law.B, phi))
+            x = _solve(A, b, case)
+            res = float(np.linalg.norm(A @ x - b) / max(np.linalg.norm(b), 1e-300))
+            q = x[qi].reshape(N, n)
+            dq = (Dm @ q) * Om
+            T = float(np.mean(la.thrust(psi, OperatingPoint(inflow=lam, q0=q, q0_dot=dq))))
+            return q, res, T, psi
+
+        def solve(lam):
+            N, prev, err = 64, None, math.inf
+            while True:
+                q, res, T, psi = level(lam, N)
+                if prev is not None:
+                    scale = max(float(np.max(np.abs(q))), 1e-300)
+                    err = float(np.max(np.abs(q[::2] - prev))) / scale
+                    if err <= tol or 2 * N > max_points:
+                        return q, res, T, err, psi
+                prev, N = q, 2 * N
+
     inflow = getattr(case.flight, "inflow", None)
     if inflow is not None:
         lam, src = float(inflow), "flight.inflow"
     else:
-        # C_T(lambda) = a - b lambda exactly (loads and q0 affine in lambda): 2 lam^2 = C_T
+        # C_T(lambda) = a - b lambda exactly (loads and q0 affine in lambda)
         a = solve(0.0)[2] * ct
         b = a - solve(1.0)[2] * ct
-        disc = b * b + 8.0 * a
-        if a < 0 or disc < 0:
-            raise CaseError("flight.theta_0", case.flight.theta_0,
-                            "a collective that gives the blade a positive thrust (momentum "
-                            f"inflow of its own thrust; C_T at zero inflow is {a:.4g}), or "
-                            "give flight.inflow")
-        lam, src = (-b + math.sqrt(disc)) / 4.0, "momentum"
-    q0, res, T = solve(lam)
+        mu = case.mu
+        if hover:
+            disc = b * b + 8.0 * a           # 2 lam^2 = a - b lam
+            if a < 0 or disc < 0:
+                raise CaseError("flight.theta_0", case.flight.theta_0,
+                                "a collective that gives the blade a positive thrust "
+                                "(momentum inflow of its own thrust; C_T at zero inflow is "
+                                f"{a:.4g}), or give flight.inflow")
+            lam = (-b + math.sqrt(disc)) / 4.0
+        else:
+            from scipy.optimize import brentq
+
+            def g(x):                        # lambda = C_T / (2 sqrt(mu^2 + lambda^2))
+                return 2.0 * x * math.hypot(mu, x) - (a - b * x)
+            try:
+                lam = brentq(g, -1.0, 1.0, xtol=1e-15, rtol=1e-14)
+            except ValueError:
+                raise CaseError("flight.inflow", None,
+                                "a uniform inflow (the momentum inflow of the blade's own "
+                                f"thrust has no root in [-1, 1]: C_T(0) = {a:.4g})") from None
+        src = "momentum"
+    q, res, T, err, psi = solve(lam)
+    q0 = q.mean(axis=0)
     return ElasticLagEquilibrium(case=case, q0=q0, labels=tuple(structure.labels), inflow=lam,
                                  inflow_source=src, C_T=T * ct, residual=res,
-                                 hinge_angle=float(phi @ q0))
+                                 hinge_angle=float(phi @ q0), psi=psi,
+                                 samples=None if hover else q, interpolation_error=err)
+
+
+def _blockdiag(blocks: np.ndarray) -> np.ndarray:
+    N, n, _ = blocks.shape
+    out = np.zeros((N * n, N * n))
+    for k in range(N):
+        out[k * n:(k + 1) * n, k * n:(k + 1) * n] = blocks[k]
+    return out
+
+
+def _solve(K, Q, case):
+    try:
+        x = np.linalg.solve(K, Q)
+    except np.linalg.LinAlgError:
+        x = None
+    if x is None or not np.all(np.isfinite(x)):
+        raise CaseError("rotor.lag_spring", case.rotor.lag_spring,
+                        "a blade that its springs, offset or damper hold in the plane: the "
+                        "elastic blade's equilibrium equations are singular (no lag "
+                        "stiffness, or a neutral once-per-rev mode)")
+    return x
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,21 +364,25 @@ class LagTerms:
 
     Attributes
     ----------
-    C, K : ndarray ``(n, n)``
-        In-plane and flap-lag aerodynamics about the equilibrium, Coriolis ``G(q_0)``, the
-        damper's ``E phi phi^T`` and ``D phi phi^T``.
     equilibrium : ElasticLagEquilibrium
     phi : ndarray ``(n,)``
         Lag hinge angle per coordinate.
     law : DamperStateSpace or None
         The lag damper (time ``t``); its internal states follow ``[q, dq/dpsi]``.
+    C, K : ndarray ``(n, n)`` or None
+        Hover: the constant in-plane and flap-lag aerodynamics about the equilibrium,
+        Coriolis ``G(q_0)``, the damper's ``E phi phi^T`` and ``D phi phi^T``; None in
+        forward flight (:meth:`at` computes them per azimuth).
     """
 
-    C: np.ndarray
-    K: np.ndarray
     equilibrium: ElasticLagEquilibrium
     phi: np.ndarray
     law: DamperStateSpace | None
+    C: np.ndarray | None = None
+    K: np.ndarray | None = None
+    aero: LagAero | None = field(default=None, repr=False)
+    G: np.ndarray | None = field(default=None, repr=False)
+    P: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def states(self) -> int:
@@ -223,23 +394,47 @@ class LagTerms:
         """Names of the damper states ``a1 .. an``."""
         return tuple(f"a{j + 1}" for j in range(self.states))
 
+    def at(self, psi) -> tuple[np.ndarray, np.ndarray]:
+        """``(C, K)`` at azimuths ``psi``: ``(m, n, n)`` each (broadcast in hover)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        if self.C is not None:
+            m, n = psi.size, self.C.shape[0]
+            return (np.broadcast_to(self.C, (m, n, n)), np.broadcast_to(self.K, (m, n, n)))
+        eq = self.equilibrium
+        q, dq = eq.state(psi)
+        om = eq.case.rotor.omega
+        op = OperatingPoint(inflow=eq.inflow, q0=q, q0_dot=dq * om)
+        C, K = self.aero.matrices(psi, op)
+        C = C + np.einsum("mk,kij->mij", q, self.G)
+        # the moving slope's Coriolis force: -2 Omega P(q0_dot) (q0_dot = om dq/dpsi)
+        K = K - 2.0 * om * om * np.einsum("mk,kij->mij", dq, self.P)
+        if self.law is not None:
+            P = np.outer(self.phi, self.phi)
+            C = C + self.law.E * P
+            K = K + self.law.D * P
+        return C, K
+
 
 def lag_terms(case: Case, structure, *, gauss_points: int | None = None) -> LagTerms:
-    """The lag coordinates' terms of one case (module notes); hover only."""
+    """The lag coordinates' terms of one case (module notes)."""
     eq = elastic_lag_equilibrium(case, structure, gauss_points=gauss_points)
     n = len(structure.kinds)
     la = LagAero(case, structure, gauss_points=gauss_points)
+    phi = np.asarray(structure.lag_hinge_angle, float)
+    law = _law(case)
+    if not eq.hover:
+        G = np.stack([structure.coriolis(e) for e in np.eye(n)])   # G(q0) linear in q0
+        P = np.stack([structure.coriolis_moments(e) for e in np.eye(n)])
+        return LagTerms(equilibrium=eq, phi=phi, law=law, aero=la, G=G, P=P)
     psi = np.array([0.0])
     op = OperatingPoint(inflow=eq.inflow, q0=eq.q0[None], q0_dot=np.zeros((1, n)))
     C, K = la.matrices(psi, op)
     C, K = C[0] + structure.coriolis(eq.q0), K[0]
-    phi = np.asarray(structure.lag_hinge_angle, float)
-    law = _law(case)
     if law is not None:
         P = np.outer(phi, phi)
         C = C + law.E * P
         K = K + law.D * P
-    return LagTerms(C=C, K=K, equilibrium=eq, phi=phi, law=law)
+    return LagTerms(equilibrium=eq, phi=phi, law=law, C=C, K=K)
 
 
 def extend(A: np.ndarray, Minv: np.ndarray, terms: LagTerms, omega: float) -> np.ndarray:

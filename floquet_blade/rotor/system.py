@@ -121,8 +121,9 @@ class _Assembler:
             KC = np.einsum("pk,kmij->pmij", pw, KCp)
             KC += KC0
             if self.lag is not None:
-                KC += np.stack([np.concatenate([self.lag[i].K, self.lag[i].C], axis=-1) * scale
-                                for i in idx])[:, None]
+                for p, i in enumerate(idx):
+                    Cx, Kx = self.lag[i].at(psi)
+                    KC[p] += np.concatenate([Kx, Cx], axis=-1) * scale
             A = _first_order(Minv, KC)  # [[0, I], [M^-1 [K, C]]]
             if self.lag is not None and self.lag[0].states:
                 from .elastic_lag import extend

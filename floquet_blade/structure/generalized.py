@@ -193,6 +193,15 @@ class GeneralizedStructure:
         axis coned by ``beta_0`` the lag equation holds ``-2 Omega beta_0 I_b betadot``.
         Zero without lag coordinates or without a steady flap slope.
         """
+        om = self.case.rotor.omega if self.case is not None else self.fem.rotor.omega
+        P = self.coriolis_moments(q0)
+        return 2.0 * om * (P.T - P)
+
+    def coriolis_moments(self, q0) -> np.ndarray:
+        """``P_ij = int m g_i(r) int_e^r w_0' h_j' ds dr`` (tip and point masses included)
+        about a deflection ``q0``: :meth:`coriolis` is ``2 Omega (P^T - P)``. For a steady
+        deflection that moves (``q0(t)``), Lagrange's equations add ``-2 Omega P(q0_dot)``
+        to the stiffness of the lag rows: the Coriolis force of the moving slope."""
         from .elements import gauss_rule
 
         q0 = np.asarray(q0, dtype=float).ravel()
@@ -200,7 +209,6 @@ class GeneralizedStructure:
             raise InputError("q0", q0 if q0.size < 8 else f"<{q0.size} values>",
                              f"the steady generalized coordinates, {self.n} finite numbers")
         fem = self.fem
-        om = self.case.rotor.omega if self.case is not None else fem.rotor.omega
         xi, wq = gauss_rule(4)
         nodes = fem.nodes
         l = np.diff(nodes)
@@ -229,7 +237,7 @@ class GeneralizedStructure:
         for rp, mp in masses:
             if mp:
                 P = P + mp * np.outer(self.lag_shapes([rp])[0][:, 0], inner(rp)[:, 0])
-        return 2.0 * om * (P.T - P)
+        return P
 
     def _first_moments(self) -> tuple[np.ndarray, np.ndarray]:
         from .elements import gauss_rule
