@@ -370,17 +370,15 @@ def test_twisted_rotating_flap_lag_against_an_independent_ritz_solution():
     assert np.max(np.abs(np.sort(flat.omega_squared) / ritz - 1)) > 1e-2
 
 
-def test_the_elastic_lag_system_refuses_forward_flight_naming_the_key():
-    # elastic lag modes reach the blade's aeroelastic system in hover (the steady
-    # deflection is constant there: tests/test_elastic_lag_system.py); the periodic
-    # equilibrium of forward flight is not built yet, so the analyses refuse it by its key
+def test_the_elastic_lag_system_refuses_a_thrust_trim_naming_the_key():
+    # elastic lag modes reach the blade's aeroelastic system (tests/test_elastic_lag_system.py);
+    # the thrust trim of the elastic blade is not built yet: refused by its key
     import floquet_blade as fb
 
     case = make_case(lag_modes=1, bending_modes=1, torsion_modes=1)
     assert "lag" in fb.generalized(case).kinds
     assert fb.build_system(case).n == 6
     for f in (fb.build_system, fb.analyze):
-        with pytest.raises(CaseError, match="forward flight") as e:
-            f(case, mu=0.2)
-        assert e.value.field == "flight.mu"
-    assert fb.analyze(case.with_(lag_modes=0), mu=0.2).spectral_radius < 1
+        with pytest.raises(CaseError, match="thrust trim") as e:
+            f(case.with_(**{"flight.C_T": 0.005}))
+        assert e.value.field == "flight.C_T"

@@ -26,9 +26,16 @@ the kinematic ``Omega v_0 w_0'`` downwash, are of higher order and dropped). The
 perturbation is linearized about ``theta_op = theta_0 + twist + th . q_0`` and ``w_0'``. The
 inflow is ``flight.inflow``, or with neither ``inflow`` nor ``C_T`` the uniform momentum
 inflow of the blade's own thrust (``lambda = sqrt(C_T / 2)``; ``C_T`` is affine in
-``lambda``, so this is a quadratic, solved exactly). Forward flight (a periodic
-equilibrium) and the thrust trim on ``flight.C_T`` are not implemented for the elastic
-blade: the case is refused with the key.
+``lambda``, so this is a quadratic, solved exactly).
+
+**Equilibrium (forward flight, or cyclic pitch).** The periodic solution of the blade
+linearized at ``q = 0`` under the loads at ``q = 0`` (damper states included), by Fourier
+collocation on 64, 128, ... azimuths until two levels agree; one linearization about it
+follows (no further iteration: the flap and torsion equations are linear to the kept
+order, and the lag motion, which misses its quadratic forcing, enters the perturbation only
+through dropped terms). The perturbation terms are then evaluated per azimuth about
+``q_0(psi)``, with the moving slope's Coriolis stiffness ``-2 Omega P(q_0dot)``. The thrust
+trim on ``flight.C_T`` is not implemented for the elastic blade: refused with the key.
 """
 
 from __future__ import annotations
