@@ -96,6 +96,9 @@ _EXPORTS: dict[str, str] = {
     "EquilibriumError": "rotor.equilibrium",
     "flap_lag_system": "rotor.equilibrium",
     "FlapLagFloquetResult": "rotor.flap_lag_analysis",
+    # the elastic blade in flap, lag and torsion: its equilibrium
+    "elastic_lag_equilibrium": "rotor.elastic_lag",
+    "ElasticLagEquilibrium": "rotor.elastic_lag",
     # sweeps
     "stability_map": "maps.sweep",
     "MapResult": "maps.result",

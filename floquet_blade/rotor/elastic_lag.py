@@ -216,6 +216,16 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
     Returns
     -------
     ElasticLagEquilibrium
+
+    Examples
+    --------
+    The CH-34 blade in flap, lag and torsion, hovering at ``theta_0 = 0.14`` with the
+    momentum inflow of its own thrust (``lambda = sqrt(C_T / 2)``):
+
+    >>> import floquet_blade as fb
+    >>> eq = fb.elastic_lag_equilibrium(fb.load_case("ch34_lag"))
+    >>> round(eq.inflow, 4), round(eq.C_T, 5), round(eq.hinge_angle, 3)   # zeta_0 lags
+    (0.0462, 0.00427, -0.12)
     """
     if structure is None:
         from ..structure import generalized
@@ -281,9 +291,9 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
             A = np.zeros((N * S, N * S))
             b = np.zeros(N * S)
             qi = (np.arange(N)[:, None] * S + np.arange(n)).ravel()
-            A[np.ix_(qi, qi)] = (Om ** 2 * np.kron(Dm @ Dm, Mt)
-                                 + Om * _blockdiag(C) @ np.kron(Dm, np.eye(n))
-                                 + _blockdiag(K))
+            # (blockdiag(C_k) kron(D, I))[k i, l j] = C_k[i, j] D[k, l]
+            CD = np.einsum("kij,kl->kilj", C, Dm).reshape(N * n, N * n)
+            A[np.ix_(qi, qi)] = Om ** 2 * np.kron(Dm @ Dm, Mt) + Om * CD + _blockdiag(K)
             b[qi] = Q.ravel()
             if nd:
                 ai = (np.arange(N)[:, None] * S + n + np.arange(nd)).ravel()
