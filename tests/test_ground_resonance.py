@@ -231,7 +231,7 @@ def test_bad_rotor_input_names_the_key(changes, field):
     assert e.value.field == field
 
 
-def test_rotor_needs_blades_a_hub_and_rigid_blades():
+def test_rotor_needs_blades_a_hub_and_lag_coordinates():
     with pytest.raises(CaseError) as e:
         fb.build_rotor(HAMMOND.with_(**{"rotor.blades": 1}))
     assert e.value.field == "rotor.blades"
@@ -240,7 +240,11 @@ def test_rotor_needs_blades_a_hub_and_rigid_blades():
     assert e.value.field == "hub.m_x"
     with pytest.raises(CaseError) as e:
         fb.build_rotor(fb.load_case("uniform"))
-    assert e.value.field == "model.blade"
+    assert e.value.field == "hub.m_x"
+    # an elastic blade on a hub enters through its lag coordinates (tests/test_hub_elastic.py)
+    with pytest.raises(CaseError) as e:
+        fb.build_rotor(dataclasses.replace(fb.load_case("uniform"), hub=HAMMOND.hub))
+    assert e.value.field == "model.lag_modes"
 
 
 @pytest.mark.parametrize("edit, field", [

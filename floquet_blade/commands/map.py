@@ -190,7 +190,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
         # the default grid (on a case with a spanwise blade.x_ea kappa sets the arms about
         # x_ea(r), so it is swept too)
         default = [(k, v, f"--{k}") for k, v in DEFAULT_GRID.items()]
-        if case.hub is not None and case.model.blade == "rigid":  # a rotor on its hub
+        if case.hub is not None:  # a rotor on its hub (rigid or elastic blades)
             default = [(k, v, f"--{k}") for k, v in ROTOR_DEFAULT_GRID.items()]
         elif case.model.blade == "rigid":  # the isolated rigid flap-lag blade
             grid_ = dict(FLAP_LAG_DEFAULT_GRID)

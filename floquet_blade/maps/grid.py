@@ -172,9 +172,9 @@ class _Spec:
 
     @property
     def is_rotor(self) -> bool:
-        """A case of the rotor on its hub (``fb.build_rotor``): rigid blades and a hub."""
-        return self.is_case and self.target.hub is not None and \
-            self.target.model.blade == "rigid"
+        """A case of the rotor on its hub (``fb.build_rotor``): rigid or elastic blades and
+        a hub."""
+        return self.is_case and self.target.hub is not None
 
     @property
     def is_flap_lag(self) -> bool:

@@ -63,30 +63,39 @@ class Mode:
 
 
 def mode_name(vector: np.ndarray, s: complex, nb: int, weights: np.ndarray,
-              hub: Sequence[str] = ("x_h", "y_h")) -> tuple[str, dict]:
+              hub: Sequence[str] = ("x_h", "y_h"),
+              coordinates: Sequence[str] = ()) -> tuple[str, dict]:
     """Name of a mode from its position part ``vector`` (multiblade coordinates then the
-    hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s`` (per rev, ``Im s >= 0``)."""
-    labels = list(mbc_labels(nb)) + list(hub)
+    hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s`` (per rev, ``Im s >= 0``).
+
+    ``coordinates`` names the blades' lag coordinates of elastic blades (``("L1", "L2")``:
+    each has its own multiblade set, ``vector`` holding them one set after the other; the
+    shares are then keyed ``"L1 0"``, ``"L1 1c"``, ... and the names end with the
+    coordinate, e.g. ``"regressive lag L1"``); ``()`` for rigid blades (one set)."""
+    sets = [(f"{c} ", f" {c}") for c in coordinates] or [("", "")]
+    labels = [p + x for p, _ in sets for x in mbc_labels(nb)] + list(hub)
     e = weights * np.abs(vector[: len(labels)]) ** 2
     tot = e.sum()
     shares = dict(zip(labels, (e / tot if tot > 0 else e).tolist()))
-    groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"],
-                                "collective lag": shares["0"]}
+    groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"]}
     for a in hub[2:]:
         groups[a] = shares[a]
-    if "d" in shares:
-        groups["differential lag"] = shares["d"]
-    for n in range(1, (nb - 1) // 2 + 1):
-        groups[f"cyclic {n}"] = shares[f"{n}c"] + shares[f"{n}s"]
+    for p, suffix in sets:
+        groups["collective lag" + suffix] = shares[p + "0"]
+        if p + "d" in shares:
+            groups["differential lag" + suffix] = shares[p + "d"]
+        for n in range(1, (nb - 1) // 2 + 1):
+            groups[f"cyclic {n}{suffix}"] = shares[f"{p}{n}c"] + shares[f"{p}{n}s"]
     name = max(groups, key=groups.get)
     if name.startswith("cyclic"):
         n = int(name.split()[1])
-        i = labels.index(f"{n}c")
+        p, suffix = next((p, x) for p, x in sets if name == f"cyclic {n}{x}")
+        i = labels.index(f"{p}{n}c")
         a, b = vector[i], vector[i + 1]
-        p, m = abs(a + 1j * b), abs(a - 1j * b)   # whirl with / against the rotation
-        progressive = p >= m and s.imag > n
+        pr, m = abs(a + 1j * b), abs(a - 1j * b)   # whirl with / against the rotation
+        progressive = pr >= m and s.imag > n
         kind = "progressive" if progressive else "regressive"
-        name = f"{kind} lag" if n == 1 else f"{kind} lag (cyclic {n})"
+        name = (f"{kind} lag" if n == 1 else f"{kind} lag (cyclic {n})") + suffix
     if abs(s.imag) < 1e-9 * max(abs(s), 1e-300):
         name += " (real)"
     return name, shares
@@ -189,6 +198,8 @@ class MultibladeResult:
 
 
 def _weights(system: RotorSystem) -> np.ndarray:
+    if system.coordinates:                    # elastic blades: each coordinate's M_ii
+        return system._params.weights()
     blades = rotor_blades(system.case)
     nb = len(blades)
     I = float(np.mean([b.I_b for b in blades]))
@@ -201,7 +212,8 @@ def _weights(system: RotorSystem) -> np.ndarray:
 
 def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
     hub = system.hub_labels
-    nb, N = system.blades, system.blades + len(hub)
+    nb = system.blades
+    N = nb * max(len(system.coordinates), 1) + len(hub)
     w = _weights(system)
     Om = system.omega
     out = []
@@ -209,7 +221,7 @@ def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
         sj = complex(s[j])
         if sj.imag < -1e-12 * max(abs(sj), 1.0):
             continue
-        name, shares = mode_name(V[:N, j], sj, nb, w, hub)
+        name, shares = mode_name(V[:N, j], sj, nb, w, hub, system.coordinates)
         h = sum(shares[a] for a in hub)
         out.append(Mode(name, sj, abs(sj.imag) * Om, sj.real * Om,
                         -sj.real / abs(sj) if abs(sj) > 0 else float("nan"), h, 1.0 - h,

@@ -57,12 +57,13 @@ class BladeData:
     branches: tuple[tuple[float, float], ...]
 
 
-def _check(case: Case) -> None:
+def _check(case: Case, rigid: bool = True) -> None:
     if not isinstance(case, Case):
         raise CaseError("case", type(case).__name__, "a floquet_blade Case")
-    if case.model.blade != "rigid":
+    if rigid and case.model.blade != "rigid":
         raise CaseError("model.blade", case.model.blade,
-                        "'rigid': the rotor on its hub is built of rigid lag blades")
+                        "'rigid' for rigid lag blades' data (m_b, S_b, I_b); an elastic "
+                        "blade's are its lag coordinates (rotor.hub_elastic.elastic_blades)")
     if case.hub is None:
         raise CaseError("hub.m_x", None, "missing: the rotor on its hub needs a [hub] table "
                         "with the hub's modal masses m_x, m_y (kg)")
@@ -98,8 +99,14 @@ def rotor_blades(case: Case) -> list[BladeData]:
 
 
 def lag_frequency(case: Case, blade: int = 1) -> float:
-    """The isolated blade's (hub fixed, damper off) lag frequency per rev,
-    ``nu_zeta = sqrt(e_l S_b / I_b + (k_zeta + k_d) / (I_b Omega^2))``."""
+    """The isolated blade's (hub fixed, damper's viscous part off) lag frequency per rev,
+    ``nu_zeta = sqrt(e_l S_b / I_b + (k_zeta + k_d) / (I_b Omega^2))``; of an elastic
+    blade the lowest of its lag coordinates (with the damper's parallel stiffness)."""
+    if isinstance(case, Case) and case.model.blade != "rigid":
+        from .hub_elastic import elastic_lag_frequencies
+
+        _check(case, rigid=False)
+        return float(elastic_lag_frequencies(case, blade)[0])
     b = rotor_blades(case)[blade - 1]
     return math.sqrt(b.e_l * b.S_b / b.I_b + (b.k_spring + b.k) / (b.I_b * case.rotor.omega ** 2))
 
@@ -429,6 +436,9 @@ class RotorSystem(PeriodicSystem):
         self.omega = float(case.rotor.omega)
         self.blades = case.rotor.blades
         self.hub_labels = ("x_h", "y_h") + tuple(params.rotations)
+        #: the blades' lag coordinates: ``()`` for rigid blades (one angle ``zeta``), the
+        #: labels ``("L1", ...)`` of an elastic blade's
+        self.coordinates = tuple(getattr(params, "coords", ()))
         super().__init__(lambda psi: params.assemble(psi)[0], TWO_PI, vectorized=True,
                          name=f"{case.name} rotor on hub")
 
@@ -443,8 +453,9 @@ def build_rotor(case: Case, **changes: Any) -> RotorSystem:
     Parameters
     ----------
     case : Case
-        ``model.blade = "rigid"``, a ``[hub]``, ``rotor.blades >= 2``; the lag damper
-        ``[rotor.lag_damper]`` with per-blade changes ``[blades.K]``.
+        A ``[hub]``, ``rotor.blades >= 2``, rigid blades (``model.blade = "rigid"``) or
+        elastic ones with ``model.lag_modes >= 1`` (:mod:`floquet_blade.rotor.hub_elastic`);
+        the lag damper ``[rotor.lag_damper]`` with per-blade changes ``[blades.K]``.
     **changes
         Case parameters changed first (``case.with_(**changes)``), e.g. ``omega=20.0``.
 
@@ -457,7 +468,11 @@ def build_rotor(case: Case, **changes: Any) -> RotorSystem:
     """
     if changes:
         case = case.with_(**changes)
-    _check(case)
+    _check(case, rigid=False)
+    if case.model.blade != "rigid":           # elastic blades: their lag coordinates
+        from .hub_elastic import build_elastic_rotor
+
+        return build_elastic_rotor(case)
     return RotorSystem(case, _Params([case]))
 
 
@@ -507,6 +522,13 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
     ``blades.K.lag_damper.c``) are written into the arrays directly (each value was
     validated by the map); any other key rebuilds the case of each point.
     """
+    if isinstance(base, Case) and base.model.blade != "rigid":   # elastic blades: rebuilt
+        from .hub_elastic import ElasticParams
+
+        _check(base, rigid=False)
+        cases = [base.with_(**p) if p else base for p in points]
+        params = ElasticParams(cases)
+        return RotorBatch(params.assemble, params.n)
     keys = {k for p in points for k in p}
     fast = {k: _fast_key(base, k) for k in keys}
     if points and all(v is not None for v in fast.values()):
