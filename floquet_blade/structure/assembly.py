@@ -263,6 +263,11 @@ class FEModel:
         l = self.nodes[k + 1] - self.nodes[k]
         xi = np.clip((r - self.nodes[k]) / l, 0.0, 1.0)
         N, dN, _ = hermite(xi, l)
+        if self.rotor.root == "hinged":
+            # inboard of a lag hinge the blade is rigid in the plane: v = 0 there (the
+            # elements' Hermite functions would carry the hinge node's slope inboard)
+            first = int(np.searchsorted(self.nodes, self.rotor.e_lag - 1e-12 * self.rotor.radius))
+            N, dN = np.where((k < first)[:, None], 0.0, N), np.where((k < first)[:, None], 0.0, dN)
         dofs = np.stack([2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3], -1)
         return np.einsum("ri,rik->kr", N, g[dofs]), np.einsum("ri,rik->kr", dN, g[dofs])
 

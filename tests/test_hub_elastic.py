@@ -1,0 +1,354 @@
+"""Elastic lag blades on the hub (rotor/hub_elastic.py) against independent truth: the
+rigid-blade rotor it reduces to, the isolated blade's frequencies, the multiblade identity,
+Coleman & Feingold's quartic for the equivalent one-mode blade, and Liouville's formula on
+an independently assembled mass matrix."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+from scipy.integrate import quad
+from scipy.optimize import brentq, linear_sum_assignment
+
+import floquet_blade as fb
+from floquet_blade.errors import CaseError
+from floquet_blade.rotor.hub import rotor_blades
+from floquet_blade.rotor.hub_elastic import (ElasticBlade, build_elastic_rotor,
+                                             elastic_blades, elastic_lag_frequencies)
+from floquet_blade.rotor.multiblade import to_multiblade
+from rounding import eig_rtol
+
+HAMMOND = fb.load_case("hammond1974")
+HE = fb.load_case("hammond1974_elastic")
+# every term non-zero: lag hinge outboard of the flap hinge, lag spring, tip mass, a point
+# mass, tapered mass and EI_lag, a centre of mass off the elastic axis (no pitch, so flap
+# and torsion stay uncoupled from the in-plane motion)
+FULL = HE.with_(**{"rotor.lag_hinge_offset": 0.6, "rotor.tip_mass": 3.0,
+                   "rotor.lag_spring": 2.0e4, "blade.point_mass_r": (2.0,),
+                   "blade.point_mass": (5.0,), "blade.EI_lag": (9.0e5, 6.0e5, 3.0e5),
+                   "blade.x_theta": 0.02, "model.elements": 12})
+
+
+def _wrap(s):
+    """Exponents per rev with the imaginary part reduced to [-1/2, 1/2)."""
+    return s.real + 1j * (np.mod(s.imag + 0.5, 1.0) - 0.5)
+
+
+def _match(a, b):
+    cost = np.abs(a[:, None] - b[None, :])
+    i, j = linear_sum_assignment(cost)
+    return cost[i, j]
+
+
+def _as_elastic(case):
+    """Each rigid blade as one lag coordinate that IS its lag angle: M = I_b, S = S_b,
+    dg = 1, K = Omega^2 e_l S_b + k_zeta (the rigid blade's data of rotor.hub)."""
+    om = case.rotor.omega
+    out = []
+    for b in rotor_blades(case):
+        out.append(ElasticBlade(M=[[b.I_b]], C=[[0.0]], K=[[om ** 2 * b.e_l * b.S_b + b.k_spring]],
+                                S=[b.S_b], dg=[1.0], m_blade=b.m_b, labels=("L1",), k=b.k,
+                                c=b.c, branches=b.branches))
+    return out
+
+
+@pytest.mark.parametrize("changes", [
+    {},
+    {"blades.4.lag_damper.c": 0.0, "rotor.lag_spring": 3.0e4},
+    {"lag_damper.model": "elastomeric", "lag_damper.c": (4000.0, 3000.0),
+     "lag_damper.k": (2.0e4, 1.0e4), "lag_damper.k_inf": 1.0e4},
+    {"lag_damper.model": "hydraulic", "lag_damper.k": 3.0e5, "hub.I_roll": 4000.0,
+     "hub.k_roll": 2.0e6, "hub.c_roll": 1.0e4, "hub.I_pitch": 9000.0, "hub.k_pitch": 5.0e6,
+     "hub.height": 1.5, "blades.2.lag_damper.c": 1000.0},
+], ids=["hammond", "one-off-spring", "elastomer", "roll-pitch"])
+def test_one_rigid_mode_is_the_rigid_rotor_exactly(changes):
+    case = HAMMOND.with_(**changes)
+    rigid = fb.build_rotor(case)
+    el = build_elastic_rotor(case, _as_elastic(case))
+    assert el.n == rigid.n and el.isotropic == rigid.isotropic
+    psi = np.linspace(0.0, 2 * np.pi, 13)
+    Ar, Ae = rigid.sample(psi), el.sample(psi)
+    # the same equations, operations in another order: round-off of the largest entries
+    assert np.max(np.abs(Ae - Ar)) < 1e-13 * np.max(np.abs(Ar))
+    # and the multiblade analysis sees the same rotor (Hammond's cases)
+    mr, me = fb.multiblade(rigid), fb.multiblade(el)
+    assert mr.method == me.method
+    assert np.max(_match(me.exponents, mr.exponents)) < 1e-9 * np.max(np.abs(mr.exponents))
+    # the same names, for the simple eigenvalues (a repeated one's eigenvectors, e.g.
+    # collective and differential lag, are any basis of its eigenspace)
+    def names(res, suffix=""):
+        s = np.array([m.exponent for m in res.modes])
+        return sorted(m.name.replace(suffix, "") for m, z in zip(res.modes, s)
+                      if np.sum(np.abs(s - z) < 1e-6) == 1)
+    if me.method == "eigenvalues":
+        assert names(me, " L1") == names(mr)
+
+
+def _moments(case):
+    """m_bl, S_b, I_b of the case's blade about its lag hinge by adaptive quadrature of the
+    mass table, the tip mass and the point masses (independent of the FE)."""
+    b, ro = case.blade, case.rotor
+    el, R = ro.e_lag, ro.radius
+    m = lambda r: float(np.interp(r, b.r, b.mass))  # noqa: E731
+    pts = [x for x in b.r if el < x < R]
+    mbl = quad(m, ro.hinge_offset, R, points=list(b.r[1:-1]))[0] + ro.tip_mass + sum(b.point_mass or ())
+    S = quad(lambda r: m(r) * (r - el), el, R, points=pts)[0] + ro.tip_mass * (R - el)
+    I = quad(lambda r: m(r) * (r - el) ** 2, el, R, points=pts)[0] + ro.tip_mass * (R - el) ** 2
+    for rp, mp in zip(b.point_mass_r or (), b.point_mass or ()):
+        if rp > el:
+            S, I = S + mp * (rp - el), I + mp * (rp - el) ** 2
+    return mbl, S, I
+
+
+def test_a_stiff_elastic_blade_tends_to_the_rigid_rotor():
+    # the FE blade with one lag coordinate and EI_lag -> inf: its mode is the rigid rotation
+    # (r - e_l), strain-free, and the rotor tends to the rigid rotor of the same m_bl, S_b,
+    # I_b about the lag hinge with the error of the mode's flexibility, O(1 / EI_lag)
+    mbl, S, I = _moments(FULL)
+    b = elastic_blades(FULL.with_(**{"model.lag_modes": 1}))[0]
+    assert b.m_blade == pytest.approx(mbl, rel=1e-12)
+    rigid = HAMMOND.with_(**{"blade.m_b": mbl, "blade.S_b": S, "blade.I_b": I,
+                             "rotor.lag_hinge_offset": 0.6, "rotor.lag_spring": 2.0e4})
+    ref = fb.multiblade(rigid).exponents
+    errs = []
+    for EI in (1e9, 1e10):
+        c = FULL.with_(**{"model.lag_modes": 1, "blade.EI_lag": EI})
+        bl = elastic_blades(c)[0]
+        # the shape's scale: q = (R - e_l) zeta, so M, S, dg carry it exactly
+        L = c.rotor.radius - c.rotor.e_lag
+        assert bl.dg[0] * L == pytest.approx(1.0, rel=50 * 1e5 / EI)
+        assert bl.S[0] * L == pytest.approx(S, rel=50 * 1e5 / EI)
+        assert bl.M[0, 0] * L ** 2 == pytest.approx(I, rel=50 * 1e5 / EI)
+        errs.append(np.max(_match(fb.multiblade(c).exponents, ref)) / np.max(np.abs(ref)))
+    assert errs[1] < errs[0] / 5          # first order in 1 / EI_lag
+    assert errs[1] < 1e-4
+
+
+def test_hub_fixed_each_blade_has_the_isolated_blade_lag_frequencies():
+    case = FULL.with_(**{"lag_damper.c": 0.0})
+    om = case.rotor.omega
+    iso = fb.modes(case, 0, 0, 2)
+    assert iso.kinds == ("lag", "lag")
+    nu_fe = np.sqrt(iso.omega_squared) / om              # the FE's lag frequencies, per rev
+    # the blade's lag coordinates (the lag-only eigenproblem) have them exactly: the FE's
+    # full eigen solution (flap, torsion, lag) differs by its rounding (tests/rounding;
+    # measured 3e-10, the bound is 2e-5 from the FE mass matrix's conditioning)
+    nu = elastic_lag_frequencies(case)
+    M, _, K = iso.fem.matrices(case.model.formulation, omega=om)
+    assert np.all(np.abs(nu / nu_fe - 1) < eig_rtol(K, M, iso.omega_squared))
+    # collective and differential lag never move the hub (Nb = 4): exactly the isolated
+    # blade's frequencies whatever the hub
+    res = fb.multiblade(case)
+    f = sorted(m.exponent.imag for m in res.modes if "collective" in m.name
+               or "differential" in m.name)
+    assert f == pytest.approx(np.repeat(nu, 2), rel=1e-10)
+    # a hub of (almost) infinite mass: every blade on a fixed hub, the cyclic modes at
+    # nu_j -+ 1 per rev; the coupling is of order Nb S^2 / (M_jj M_hub) ~ 1e-12 here
+    fixed = fb.multiblade(case.with_(m_x=1e14, m_y=1e14))
+    lag = np.array(sorted(m.exponent.imag for m in fixed.modes if "hub" not in m.name))
+    want = np.sort(np.concatenate([nu, nu, np.abs(1 - nu), 1 + nu]))
+    assert lag == pytest.approx(want, rel=1e-8)
+    # and the rotating-frame system, blade by blade: each blade's Floquet exponents are
+    # +-i nu_j modulo i
+    fl = fb.floquet(fb.build_rotor(case.with_(m_x=1e14, m_y=1e14)), rtol=1e-12)
+    s = _wrap(fl.exponents)
+    hub = np.sqrt(case.hub.k_x / (1e14 + 4 * mbl_of(case))) / om
+    want = _wrap(np.concatenate([1j * np.tile(nu, 4), -1j * np.tile(nu, 4),
+                                 1j * np.array([hub, -hub, hub, -hub])]))
+    assert np.max(_match(s, want)) < 1e-8 * np.max(nu)
+
+
+def mbl_of(case):
+    return _moments(case)[0]
+
+
+@pytest.mark.parametrize("case", [HE, FULL, FULL.with_(**{"lag_damper.c": 0.0}, c_x=0.0, c_y=0.0,
+                                                       omega=17.0)],
+                         ids=["hammond-elastic", "full", "undamped"])
+def test_isotropic_rotor_rotating_floquet_equals_multiblade_eigenvalues(case):
+    mb = fb.multiblade(case)
+    assert mb.method == "eigenvalues" and mb.variation < 1e-12
+    sys = fb.build_rotor(case)
+    assert sys.n == 2 * (4 * 2 + 2)
+    fl = fb.floquet(sys, rtol=1e-12)
+    assert fl.status == 0
+    AF = to_multiblade(sys.sample(np.array([0.0])), np.array([0.0]), sys.layout)[0]
+    s_mbc, yl, xr = scipy.linalg.eig(AF, left=True, right=True)
+    kappa = np.linalg.norm(yl, axis=0) * np.linalg.norm(xr, axis=0) / np.abs(
+        np.einsum("ij,ij->j", yl.conj(), xr))
+    s_rot = _wrap(np.log(fl.multipliers.astype(complex)) / (2 * np.pi))
+    cost = np.abs(_wrap(s_mbc)[:, None] - s_rot[None, :])
+    i, j = linear_sum_assignment(cost)
+    assert np.all(cost[i, j] < 1e-8 + kappa[i] * 1e-10 * np.max(np.abs(s_mbc)))
+    assert np.sum(kappa < 10) >= 12
+
+
+def _closed_form_unstable(case, omega):
+    """Coleman & Feingold's quartic for the equivalent rigid blade of a one-mode elastic
+    blade (I_b -> M_11, S_b -> S_1, e_l S_b Omega^2 -> K_11, exact for one mode): its
+    discriminant (negative: two complex roots, unstable)."""
+    c = case.with_(omega=omega)
+    b = elastic_blades(c)[0]
+    M = c.hub.m_x + 4 * b.m_blade
+    nu2 = b.K[0, 0] / (b.M[0, 0] * omega ** 2)
+    mu = 4 * b.S[0] ** 2 / (2 * b.M[0, 0] * M)
+    W2 = c.hub.k_x / M / omega ** 2
+    P = np.polynomial.Polynomial
+    x = P([0, 1])
+    r = (((x - 1) ** 2 - nu2) * (W2 - x ** 2) + mu * x ** 4).roots()
+    d = np.prod([(r[i] - r[j]) ** 2 for i in range(4) for j in range(i + 1, 4)])
+    return float(d.real), math.sqrt(nu2)
+
+
+def test_coleman_instability_of_the_elastic_rotor_is_coleman_and_feingolds():
+    # one soft elastic lag mode (lag hinge, spring, tip and point masses, tapered EI_lag):
+    # nu depends on Omega through the spring and the blade's stiffness
+    case = FULL.with_(**{"model.lag_modes": 1, "lag_damper.c": 0.0, "blade.EI_lag": 6.0e4},
+                      c_x=0.0, c_y=0.0, m_y=FULL.hub.m_x)
+    f = lambda w: fb.multiblade(case.with_(omega=w)).max_real - 1e-7 * w  # noqa: E731
+    g = lambda w: _closed_form_unstable(case, w)[0]                       # noqa: E731
+    w = np.linspace(8.0, 30.0, 23)
+    fv, gv = np.array([f(x) for x in w]), np.array([g(x) for x in w])
+    cf = [brentq(g, w[i], w[i + 1], xtol=1e-12) for i in np.flatnonzero(np.sign(gv[:-1]) != np.sign(gv[1:]))]
+    comp = [brentq(f, w[i], w[i + 1], xtol=1e-12) for i in np.flatnonzero(np.sign(fv[:-1]) != np.sign(fv[1:]))]
+    assert len(cf) == 2 and len(comp) == 2
+    # as the rigid test: a double root, the threshold moves a boundary by ~1e-14 relative
+    assert comp == pytest.approx(cf, rel=1e-7)
+    # the instability sits where the regressive lag (1 - nu) Omega meets the hub mode
+    lo, hi = comp
+    b = elastic_blades(case)[0]
+    wh = math.sqrt(case.hub.k_x / (case.hub.m_x + 4 * b.m_blade))
+    cross = brentq(lambda W: (1 - _closed_form_unstable(case, W)[1]) * W - wh, lo, hi)
+    assert lo < cross < hi
+    # nu of the closed form is the isolated elastic blade's first lag frequency
+    assert _closed_form_unstable(case, cross)[1] == pytest.approx(
+        fb.rotor.hub.lag_frequency(case.with_(omega=cross)), rel=1e-12)
+
+
+def _independent_A(case, psi):
+    """``A(psi)`` assembled from the documented equations with a full mass matrix and
+    ``numpy.linalg.solve`` (no Schur complement), for a hub without rotations."""
+    bl = elastic_blades(case)
+    nb, nl = len(bl), bl[0].n
+    om = case.rotor.omega
+    hub = case.hub
+    N = nb * nl + 2
+    na = sum(len(b.branches) for b in bl)
+    n = 2 * N + na
+    M = np.zeros((N, N))
+    K = np.zeros((N, N))
+    C = np.zeros((N, N))
+    Ka = np.zeros((N, na))
+    Da = np.zeros((na, n))
+    mb = sum(b.m_blade for b in bl)
+    M[-2, -2], M[-1, -1] = hub.m_x + mb, hub.m_y + mb
+    K[-2, -2], K[-1, -1] = hub.k_x, hub.k_y
+    C[-2, -2], C[-1, -1] = hub.c_x, hub.c_y
+    for k, b in enumerate(bl):
+        q = [i * nb + k for i in range(nl)]
+        pk = psi + 2 * np.pi * k / nb
+        sn, cs = math.sin(pk), math.cos(pk)
+        dd = np.outer(b.dg, b.dg)
+        M[np.ix_(q, q)] = b.M
+        ksum = sum(kj for kj, _ in b.branches)
+        K[np.ix_(q, q)] = b.K + (b.k + ksum) * dd
+        C[np.ix_(q, q)] = b.C + b.c * dd
+        # blade: + S (-x'' sin + y'' cos); hub x: - S.(q'' sin + 2 Om q' cos - Om^2 q sin);
+        # hub y: + S.(q'' cos - 2 Om q' sin - Om^2 q cos)
+        M[q, -2], M[q, -1] = -b.S * sn, b.S * cs
+        M[-2, q], M[-1, q] = -b.S * sn, b.S * cs
+        C[-2, q], C[-1, q] = -2 * om * b.S * cs, -2 * om * b.S * sn
+        K[-2, q], K[-1, q] = om ** 2 * b.S * sn, -om ** 2 * b.S * cs
+    # damper states, branch-major
+    nbr = len(bl[0].branches)
+    for j in range(nbr):
+        for k, b in enumerate(bl):
+            s = j * nb + k
+            kj, cj = b.branches[j]
+            q = [i * nb + k for i in range(nl)]
+            Ka[q, s] = -kj * b.dg
+            Da[s, q] = kj / cj * b.dg
+            Da[s, 2 * N + s] = -kj / cj
+    # in psi: M x'' + C/Om x' + K/Om^2 x + Ka/Om^2 a = 0, a' = Da / Om
+    A = np.zeros((n, n))
+    A[:N, N:2 * N] = np.eye(N)
+    A[N:2 * N, :N] = -np.linalg.solve(M, K / om ** 2)
+    A[N:2 * N, N:2 * N] = -np.linalg.solve(M, C / om)
+    if na:
+        A[N:2 * N, 2 * N:] = -np.linalg.solve(M, Ka / om ** 2)
+        A[2 * N:, :] = Da / om
+    return A
+
+
+@pytest.mark.parametrize("changes", [
+    {"blades.4.lag_damper.c": 0.0},
+    {"lag_damper.model": "elastomeric", "lag_damper.c": (4000.0, 2000.0),
+     "lag_damper.k": (2.0e4, 1.0e4), "lag_damper.k_inf": 1.0e4,
+     "blades.3.lag_damper.c": (400.0, 200.0)},
+], ids=["viscous", "elastomer"])
+def test_one_damper_inoperative_is_anisotropic_and_obeys_liouville(changes):
+    case = FULL.with_(**changes)
+    sys = fb.build_rotor(case)
+    assert not sys.isotropic
+    psi = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
+    A = sys.sample(psi)
+    Ai = np.array([_independent_A(case, p) for p in psi])
+    assert np.max(np.abs(A - Ai)) < 1e-11 * np.max(np.abs(Ai))
+    fl = fb.floquet(sys, rtol=1e-11)
+    assert fl.status == 0
+    # Liouville: sum of the exponents' real parts = mean trace of A over the revolution
+    # (the trace is a smooth periodic function: the trapezoid rule on 64 points is exact
+    # to round-off for its few harmonics), here from the independent assembly
+    tr = np.mean(np.trace(Ai, axis1=1, axis2=2))
+    assert float(np.sum(fl.exponents.real)) == pytest.approx(tr, rel=1e-9, abs=1e-12)
+    # the multiblade system stays periodic: Floquet over one rev, the same exponents
+    mb = fb.multiblade(sys)
+    assert mb.method == "floquet" and mb.period == pytest.approx(2 * np.pi)
+    assert np.max(_match(_wrap(mb.exponents), _wrap(fl.exponents))) < 1e-7
+
+
+def test_multiblade_layout_of_two_lag_coordinates():
+    sys = fb.build_rotor(HE)
+    lay = sys.layout
+    assert lay.positions == [[0, 1, 2, 3], [4, 5, 6, 7]]
+    assert lay.rates == [[10, 11, 12, 13], [14, 15, 16, 17]]
+    assert lay.firsts == []
+    psi = np.array([0.3, 1.7])
+    L, _ = lay.transform(psi)
+    assert np.allclose(lay.inverse(psi) @ L, np.eye(sys.n), atol=1e-14)
+    labels = lay.labels(sys.labels)
+    assert labels[:8] == ["L1_0", "L1_1c", "L1_1s", "L1_d", "L2_0", "L2_1c", "L2_1s", "L2_d"]
+    res = fb.multiblade(HE)
+    names = {m.name for m in res.modes}
+    assert {"collective lag L1", "progressive lag L1", "regressive lag L1", "hub x",
+            "progressive lag L2", "regressive lag L2"} <= names
+    for m in res.modes:
+        assert sum(m.shares.values()) == pytest.approx(1.0)
+
+
+def test_bad_elastic_rotor_input_names_the_key():
+    with pytest.raises(CaseError) as e:
+        fb.build_rotor(HE.with_(**{"model.lag_modes": 0, "model.bending_modes": 1}))
+    assert e.value.field == "model.lag_modes"
+    with pytest.raises(CaseError) as e:
+        fb.build_rotor(HE.with_(**{"blades.2.I_b": 1000.0}))
+    assert e.value.field == "blades.2.I_b"
+    # damper overrides keep working
+    assert not fb.build_rotor(HE.with_(**{"blades.2.lag_damper.c": 100.0})).isotropic
+
+
+def test_elastic_rotor_map_and_coleman_command(tmp_path, capsys):
+    one_off = HE.with_(**{"blades.4.lag_damper.c": 0.0})
+    m = fb.stability_map(one_off, omega=[18.0, 26.0], rtol=1e-10, progress=False)
+    assert not m.failed.any()
+    want = [fb.multiblade(one_off.with_(omega=w)).max_real / w for w in (18.0, 26.0)]
+    # per rev; both Floquet analyses (rotating frame, multiblade) asked 1e-10
+    assert m.max_real_exponent == pytest.approx(want, abs=1e-9)
+    from floquet_blade.cli import main
+
+    assert main(["coleman", "hammond1974_elastic", "--omega", "15:30:4",
+                 "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "unstable rotor speeds" in out
+    assert (tmp_path / "hammond1974_elastic-coleman.png").exists()
