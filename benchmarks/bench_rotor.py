@@ -24,8 +24,16 @@ automatic choice settles on here; the step-doubling check still runs, so every p
 its error estimate and status) -- which skips the per-batch first guess of the steps
 (sampling ``A`` and its harmonic content).
 
+Then (or alone, with ``--single-only``) the single rotor [Q] of the issue's other goal:
+``fb.floquet(system, rtol=...)`` against ``fb.floquet(system, method="scipy", rtol=...,
+atol=rtol/100)`` (DOP853), each at the loosest tolerance of 1e-8, 1e-9, 1e-10, 1e-11 whose
+multipliers are within 1e-8 (relative to the spectral radius) of DOP853 at rtol 1e-12, on
+the rotors of rigid (n = 12) and elastic blades with 2, 3 and 4 lag modes each (n = 20,
+28, 36; ``cases/hammond1974_elastic.toml``, blade 4's damper inoperative, 26 rad/s), best
+of ``--repeat`` runs each. Goal: at least 3x.
+
 Options: ``--n 101`` points per axis, ``--sample 12`` scipy points, ``--workers N``,
-``--steps 16``.
+``--steps 16``, ``--single-only``, ``--repeat 5``.
 """
 
 from __future__ import annotations
@@ -52,8 +60,67 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=16,
                     help="fixed steps of the second run (default 16, what the automatic "
                          "choice settles on for this rotor at the map tolerance)")
+    ap.add_argument("--single-only", action="store_true",
+                    help="only the single-[Q] comparison (rigid and elastic blades)")
+    ap.add_argument("--repeat", type=int, default=5, help="runs of each single [Q] (best)")
     args = ap.parse_args(argv)
+    if not args.single_only:
+        _map(args)
+    _single(args)
+    return 0
 
+
+def _best(f, repeat: int) -> tuple[float, object]:
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def _single(args) -> None:
+    """One rotor's [Q] at an accuracy of 1e-8: the engine against DOP853."""
+    from scipy.optimize import linear_sum_assignment
+
+    off = {"blades.4.lag_damper.c": 0.0, "omega": 26.0}
+    rotors = [("rigid blades", fb.load_case("hammond1974").with_(**off))]
+    el = fb.load_case("hammond1974_elastic").with_(**off)
+    rotors += [(f"elastic, {k} lag modes", el.with_(**{"model.lag_modes": k})) for k in (2, 3, 4)]
+    print("single rotor [Q], blade 4's damper inoperative, 26 rad/s, best of "
+          f"{args.repeat}; error = max |mu - mu_ref| / rho over the multipliers, mu_ref from "
+          "DOP853 at rtol 1e-12; each side at the loosest tolerance whose error is <= 1e-8")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AccuracyWarning)
+        fb.floquet(fb.build_rotor(rotors[0][1]))          # warm-up (compiled kernels)
+        for label, case in rotors:
+            sys = fb.build_rotor(case)
+            ref = fb.floquet(sys, method="scipy", rtol=1e-12, atol=1e-14)
+
+            def err(r):
+                c = np.abs(r.multipliers[:, None] - ref.multipliers[None, :])
+                i, j = linear_sum_assignment(c)
+                return float(c[i, j].max() / ref.spectral_radius)
+
+            def loosest(run):
+                for tol in (1e-8, 1e-9, 1e-10, 1e-11):
+                    r = run(tol)
+                    if err(r) <= 1e-8:
+                        return tol
+                return 1e-12
+
+            te = loosest(lambda tol: fb.floquet(sys, rtol=tol))
+            ts = loosest(lambda tol: fb.floquet(sys, method="scipy", rtol=tol, atol=tol * 1e-2))
+            t_e, r_e = _best(lambda: fb.floquet(sys, rtol=te), args.repeat)
+            t_s, r_s = _best(lambda: fb.floquet(sys, method="scipy", rtol=ts, atol=ts * 1e-2),
+                             args.repeat)
+            print(f"  {label:<22} n = {sys.n:2d}: engine (rtol {te:.0e}) {1e3 * t_e:7.1f} ms, "
+                  f"error {err(r_e):.1e} (estimate {r_e.error_estimate:.1e}); DOP853 (rtol "
+                  f"{ts:.0e}) {1e3 * t_s:7.1f} ms, error {err(r_s):.1e}: {t_s / t_e:.1f}x "
+                  f"(goal >= 3x: {'met' if t_s / t_e >= 3 else 'NOT met'})")
+
+
+def _map(args) -> None:
     case = fb.load_case("hammond1974").with_(**{"blades.4.lag_damper.c": 0.0})
     omega = np.linspace(5.0, 60.0, args.n)
     damper = np.linspace(0.0, 8000.0, args.n)
@@ -115,7 +182,6 @@ def main(argv=None) -> int:
         print(f"{label}: {total / t:.0f}x over the scipy loop at 1e-12, {total_loose / t:.0f}x"
               f" at 1e-8; spectral radius within {diff:.1e} of the default map's; goal "
               f"(< 20 s and >= 100x): {'met' if ok else 'NOT met'}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 import floquet_blade as fb
 from floquet_blade.errors import CaseError
-from floquet_blade.rotor.hub import rotor_blades
+from floquet_blade.rotor.hub import lag_frequency, rotor_blades
 from floquet_blade.rotor.hub_elastic import (ElasticBlade, build_elastic_rotor,
                                              elastic_blades, elastic_lag_frequencies)
 from floquet_blade.rotor.multiblade import to_multiblade
@@ -223,7 +223,7 @@ def test_coleman_instability_of_the_elastic_rotor_is_coleman_and_feingolds():
     assert lo < cross < hi
     # nu of the closed form is the isolated elastic blade's first lag frequency
     assert _closed_form_unstable(case, cross)[1] == pytest.approx(
-        fb.rotor.hub.lag_frequency(case.with_(omega=cross)), rel=1e-12)
+        lag_frequency(case.with_(omega=cross)), rel=1e-12)
 
 
 def _independent_A(case, psi):
@@ -308,6 +308,17 @@ def test_one_damper_inoperative_is_anisotropic_and_obeys_liouville(changes):
     assert np.max(_match(_wrap(mb.exponents), _wrap(fl.exponents))) < 1e-7
 
 
+def test_lag_shapes_vanish_inboard_of_the_lag_hinge():
+    # between the flap hinge (0.3048 m) and the lag hinge (0.6 m) the blade is rigid in
+    # the plane: v = 0 there, so the in-plane first moment is the integral outboard only
+    gs = fb.generalized(FULL)
+    idx = [i for i, k in enumerate(gs.kinds) if k == "lag"]
+    g, dg = gs.lag_shapes([0.31, 0.45, 0.5999])
+    assert np.all(g[idx] == 0.0) and np.all(dg[idx] == 0.0)
+    g, dg = gs.lag_shapes([0.6])
+    assert np.all(g[idx] == 0.0) and np.all(dg[idx, 0] == gs.lag_hinge_angle[idx])
+
+
 def test_multiblade_layout_of_two_lag_coordinates():
     sys = fb.build_rotor(HE)
     lay = sys.layout
@@ -334,6 +345,11 @@ def test_bad_elastic_rotor_input_names_the_key():
     with pytest.raises(CaseError) as e:
         fb.build_rotor(HE.with_(**{"blades.2.I_b": 1000.0}))
     assert e.value.field == "blades.2.I_b"
+    # a cantilever root has no hinge angle: a damper there would silently do nothing
+    with pytest.raises(CaseError) as e:
+        fb.build_rotor(HE.with_(**{"rotor.root": "cantilever"}))
+    assert e.value.field == "rotor.lag_damper"
+    assert fb.build_rotor(HE.with_(**{"rotor.root": "cantilever", "lag_damper.c": 0.0})).n == 20
     # damper overrides keep working
     assert not fb.build_rotor(HE.with_(**{"blades.2.lag_damper.c": 100.0})).isotropic
 

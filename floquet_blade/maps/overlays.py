@@ -29,6 +29,9 @@ def deutsch_overlay(result, xn: str, yn: str, fixed: dict[str, Any]):
     case = result.case() if result.inputs.get("case") else None
     if case is None or case.hub is None:
         return None, None, None, None
+    if case.model.blade != "rigid":
+        return None, None, None, ("Deutsch's criterion not drawn: its closed form is for "
+                                  "rigid lag blades (m_b, S_b, I_b)")
     case = case.with_(**{k: v for k, v in fixed.items() if not isinstance(v, str)})
     omega = np.asarray(result.axes["omega"], dtype=float)
     try:

@@ -389,9 +389,14 @@ class ColemanDiagram:
             ax2.plot(a[:, 0], a[:, 2], ".", ms=3, color=f"C{i % 10}")
         w = self.omega
         try:
-            b = rotor_blades(self.case.with_(**{"lag_damper.c": 0.0}) if
-                             self.case.rotor.lag_damper is not None else self.case)[0]
-            nu = np.sqrt(b.e_l * b.S_b / b.I_b + b.k_spring / (b.I_b * w ** 2))
+            if self.case.model.blade != "rigid":   # the elastic blade's first lag mode
+                from .hub import lag_frequency
+
+                nu = np.array([lag_frequency(self.case.with_(omega=float(x))) for x in w])
+            else:
+                b = rotor_blades(self.case.with_(**{"lag_damper.c": 0.0}) if
+                                 self.case.rotor.lag_damper is not None else self.case)[0]
+                nu = np.sqrt(b.e_l * b.S_b / b.I_b + b.k_spring / (b.I_b * w ** 2))
             ax1.plot(w, np.abs(1 - nu) * w, "k--", lw=0.7, label="|1 - nu_zeta| Omega")
             ax1.plot(w, (1 + nu) * w, "k:", lw=0.7, label="(1 + nu_zeta) Omega")
         except Exception:  # noqa: BLE001 - reference lines only
@@ -431,6 +436,12 @@ def coleman(case: Case, omega: Sequence[float], **kw) -> ColemanDiagram:
 # closed forms
 # ---------------------------------------------------------------------------------------
 def _params(case: Case):
+    if isinstance(case, Case) and case.model.blade != "rigid":
+        raise InputError("model.blade", case.model.blade,
+                         "'rigid': Coleman & Feingold's and Deutsch's closed forms take rigid "
+                         "lag blades (m_b, S_b, I_b); for an elastic blade's one lag mode they "
+                         "hold with I_b -> M_11, S_b -> S_1, e_l S_b Omega^2 -> K_11 "
+                         "(docs/ground-resonance.md)")
     blades = rotor_blades(case)
     b = blades[0]
     if any(x != b for x in blades):

@@ -151,6 +151,12 @@ def elastic_blades(case: Case) -> list[ElasticBlade]:
     for k in range(1, case.rotor.blades + 1):
         d = damper(case, k)
         kd, cd, br = (0.0, 0.0, ()) if d is None else (d.k + d.k_inf, d.c, tuple(d.branches))
+        if not np.any(dg) and (kd or cd or br):
+            key = "rotor.lag_damper" if case.override(k) is None else f"blades.{k}.lag_damper"
+            raise CaseError(key, case.blade_damper(k),
+                            "no lag damper with rotor.root = 'cantilever': the clamped root "
+                            "has no lag hinge angle for it to act on (set its coefficients "
+                            "to 0, or give the blade a lag hinge, root = 'hinged')")
         out.append(ElasticBlade(M, C, K, S, dg, mb, labels, float(kd), float(cd), br))
     return out
 
