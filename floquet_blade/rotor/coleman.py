@@ -379,14 +379,16 @@ class ColemanDiagram:
         fig = fig or plt.figure(figsize=(7, 7))
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         names = sorted({m.name for r in self.results for m in r.modes})
+        colour = (lambda i: plt.cm.tab20(i % 20)) if len(names) > 10 else \
+            (lambda i: f"C{i % 10}")   # (elastic blades: modes per lag coordinate)
         for i, nm in enumerate(names):
             pts = [(w, m.frequency, m.decay) for w, r in zip(self.omega, self.results)
                    for m in r.modes if m.name == nm]
             if not pts:
                 continue
             a = np.array(pts)
-            ax1.plot(a[:, 0], a[:, 1], ".", ms=3, color=f"C{i % 10}", label=nm)
-            ax2.plot(a[:, 0], a[:, 2], ".", ms=3, color=f"C{i % 10}")
+            ax1.plot(a[:, 0], a[:, 1], ".", ms=3, color=colour(i), label=nm)
+            ax2.plot(a[:, 0], a[:, 2], ".", ms=3, color=colour(i))
         w = self.omega
         try:
             if self.case.model.blade != "rigid":   # the elastic blade's first lag mode
