@@ -368,3 +368,14 @@ def test_elastic_rotor_map_and_coleman_command(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "unstable rotor speeds" in out
     assert (tmp_path / "hammond1974_elastic-coleman.png").exists()
+
+
+def test_a_structural_case_out_of_range_gets_a_finding_not_a_traceback():
+    # an elastic blade without [aero] (the rotor on its hub): the unit hints of a key out of
+    # its range used to read the aerodynamic groups' rho and raise AttributeError
+    from floquet_blade.case import plausibility
+
+    case = HE.with_(**{"blade.mass": (0.0068383, 0.0229987, 0.0138169)})
+    (f,) = plausibility.findings(case)
+    assert f.key == "blade.mass" and "kg/m" in f.hint
+

@@ -317,15 +317,18 @@ def _unit_hint(case, finding_key: str, keys, points: int) -> str:
             rng = RANGES.get(key)
             if rng is not None and not all(rng.lo <= v <= rng.hi for v in _values(new)):
                 continue
-            ro, bl, rho, a = case.rotor, case.blade, case.aero.rho, case.aero.lift_slope
-            try:
-                if table == "aero":
-                    rho = new
-                else:
-                    bl = dataclasses.replace(bl, **{name: new})
-                groups = _group_values(ro, bl, rho, a, points)
-            except Exception:  # noqa: BLE001 - a correction the data refuses: not this one
-                continue
+            if not _elastic(case):  # a structural case (no [aero]): no groups to check
+                groups = ()
+            else:
+                ro, bl, rho, a = case.rotor, case.blade, case.aero.rho, case.aero.lift_slope
+                try:
+                    if table == "aero":
+                        rho = new
+                    else:
+                        bl = dataclasses.replace(bl, **{name: new})
+                    groups = _group_values(ro, bl, rho, a, points)
+                except Exception:  # noqa: BLE001 - a correction the data refuses: not this one
+                    continue
             if not all(lo <= g <= hi for _, _, g, lo, hi, _, _ in groups):
                 continue
             score = sum(abs(math.log(g / math.sqrt(lo * hi)))
