@@ -114,10 +114,14 @@ def _single(args) -> None:
             t_e, r_e = _best(lambda: fb.floquet(sys, rtol=te), args.repeat)
             t_s, r_s = _best(lambda: fb.floquet(sys, method="scipy", rtol=ts, atol=ts * 1e-2),
                              args.repeat)
+            t_8, r_8 = (t_s, r_s) if ts == 1e-8 else _best(
+                lambda: fb.floquet(sys, method="scipy", rtol=1e-8, atol=1e-10), args.repeat)
             print(f"  {label:<22} n = {sys.n:2d}: engine (rtol {te:.0e}) {1e3 * t_e:7.1f} ms, "
                   f"error {err(r_e):.1e} (estimate {r_e.error_estimate:.1e}); DOP853 (rtol "
                   f"{ts:.0e}) {1e3 * t_s:7.1f} ms, error {err(r_s):.1e}: {t_s / t_e:.1f}x "
-                  f"(goal >= 3x: {'met' if t_s / t_e >= 3 else 'NOT met'})")
+                  f"(goal >= 3x: {'met' if t_s / t_e >= 3 else 'NOT met'}); DOP853 at rtol "
+                  f"1e-8 whatever its error: {1e3 * t_8:.1f} ms, error {err(r_8):.1e}, "
+                  f"{t_8 / t_e:.1f}x")
 
 
 def _map(args) -> None:

@@ -21,6 +21,10 @@ this is ``x' = A(psi) x``, period ``2 pi``, exponents per rev (times ``Omega`` f
 the same convention as the single blade's system. The mass matrix (blades coupled to the
 hub through ``S_b sin psi_k``, ``S_b cos psi_k``) is inverted in closed form through its
 2 x 2 Schur complement.
+
+Elastic blades (a finite-element blade with ``model.lag_modes >= 1``) enter through their
+lag coordinates in place of ``zeta_k`` (:mod:`floquet_blade.rotor.hub_elastic`;
+:func:`build_rotor` dispatches there).
 """
 
 from __future__ import annotations
