@@ -75,6 +75,8 @@ _EXPORTS: dict[str, str] = {
     "Damper": "rotor.dampers",
     "build_rotor": "rotor.hub",
     "RotorSystem": "rotor.hub",
+    "elastic_blades": "rotor.hub_elastic",
+    "ElasticBlade": "rotor.hub_elastic",
     "multiblade": "rotor.coleman",
     "MultibladeResult": "rotor.coleman",
     "coleman": "rotor.coleman",
