@@ -115,14 +115,16 @@ def test_a_stiff_elastic_blade_tends_to_the_rigid_rotor():
     for EI in (1e9, 1e10):
         c = FULL.with_(**{"model.lag_modes": 1, "blade.EI_lag": EI})
         bl = elastic_blades(c)[0]
-        # the shape's scale: q = (R - e_l) zeta, so M, S, dg carry it exactly
+        # the shape's scale: a unit tip displacement, q = (R - e_l) zeta in the limit, so
+        # dg -> 1 / L, S -> S_b / L, M -> I_b / L^2, K -> (Omega^2 e_l S_b + k_zeta) / L^2
         L = c.rotor.radius - c.rotor.e_lag
-        assert bl.dg[0] * L == pytest.approx(1.0, rel=50 * 1e5 / EI)
-        assert bl.S[0] * L == pytest.approx(S, rel=50 * 1e5 / EI)
-        assert bl.M[0, 0] * L ** 2 == pytest.approx(I, rel=50 * 1e5 / EI)
-        errs.append(np.max(_match(fb.multiblade(c).exponents, ref)) / np.max(np.abs(ref)))
-    assert errs[1] < errs[0] / 5          # first order in 1 / EI_lag
-    assert errs[1] < 1e-4
+        errs.append([abs(bl.dg[0] * L - 1), abs(bl.S[0] * L / S - 1),
+                     abs(bl.M[0, 0] * L ** 2 / I - 1),
+                     abs(bl.K[0, 0] * L ** 2 / (21.0 ** 2 * 0.6 * S + 2.0e4) - 1),
+                     np.max(_match(fb.multiblade(c).exponents, ref)) / np.max(np.abs(ref))])
+    errs = np.array(errs)
+    # first order in 1 / EI_lag (a factor 10 per decade; rounding is far below at 1e10)
+    assert np.all(errs[1] < errs[0] / 5) and np.all(errs[1] < 1e-4)
 
 
 def test_hub_fixed_each_blade_has_the_isolated_blade_lag_frequencies():
@@ -153,14 +155,10 @@ def test_hub_fixed_each_blade_has_the_isolated_blade_lag_frequencies():
     # +-i nu_j modulo i
     fl = fb.floquet(fb.build_rotor(case.with_(m_x=1e14, m_y=1e14)), rtol=1e-12)
     s = _wrap(fl.exponents)
-    hub = np.sqrt(case.hub.k_x / (1e14 + 4 * mbl_of(case))) / om
+    hub = np.sqrt(case.hub.k_x / (1e14 + 4 * _moments(case)[0])) / om
     want = _wrap(np.concatenate([1j * np.tile(nu, 4), -1j * np.tile(nu, 4),
                                  1j * np.array([hub, -hub, hub, -hub])]))
     assert np.max(_match(s, want)) < 1e-8 * np.max(nu)
-
-
-def mbl_of(case):
-    return _moments(case)[0]
 
 
 @pytest.mark.parametrize("case", [HE, FULL, FULL.with_(**{"lag_damper.c": 0.0}, c_x=0.0, c_y=0.0,
