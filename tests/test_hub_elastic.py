@@ -336,6 +336,17 @@ def test_multiblade_layout_of_two_lag_coordinates():
         assert sum(m.shares.values()) == pytest.approx(1.0)
 
 
+def test_two_bladed_elastic_rotor_uses_its_symmetry_with_two_coordinate_groups():
+    # Nb = 2: no cyclic coordinates, the transformed system stays periodic; relabelling
+    # the blades (both lag coordinates' groups permuted together) is a symmetry, so
+    # fb.multiblade integrates half a revolution; the exponents are the rotating frame's
+    case = HE.with_(**{"rotor.blades": 2})
+    mb = fb.multiblade(case)
+    assert mb.method == "floquet" and mb.period == pytest.approx(np.pi)
+    fl = fb.floquet(fb.build_rotor(case), rtol=1e-11)
+    assert np.max(_match(_wrap(mb.exponents), _wrap(fl.exponents))) < 1e-8
+
+
 def test_bad_elastic_rotor_input_names_the_key():
     with pytest.raises(CaseError) as e:
         fb.build_rotor(HE.with_(**{"model.lag_modes": 0, "model.bending_modes": 1}))
