@@ -363,6 +363,20 @@ def test_bad_elastic_rotor_input_names_the_key():
     assert not fb.build_rotor(HE.with_(**{"blades.2.lag_damper.c": 100.0})).isotropic
 
 
+def test_elastic_map_batch_is_the_rotors_of_rebuilt_cases():
+    # a map's batch (build_rotor_batch) holds each point's rotor exactly as built alone:
+    # rotor speed (a new structure), damper coefficients (the structure reused), hub keys
+    from floquet_blade.rotor.hub import build_rotor_batch
+
+    one_off = HE.with_(**{"blades.4.lag_damper.c": 0.0})
+    pts = [{"omega": 17.0, "lag_damper.c": 1000.0}, {"omega": 26.0, "c_x": 1000.0},
+           {"omega": 26.0, "blades.2.lag_damper.c": 50.0}, {}]
+    psi = np.linspace(0.0, 6.0, 7)
+    batch = build_rotor_batch(one_off, pts)
+    slow = np.stack([fb.build_rotor(one_off.with_(**p)).sample(psi) for p in pts])
+    assert batch.n == 20 and np.array_equal(batch.A_batch(psi), slow)
+
+
 def test_elastic_rotor_map_and_coleman_command(tmp_path, capsys):
     one_off = HE.with_(**{"blades.4.lag_damper.c": 0.0})
     m = fb.stability_map(one_off, omega=[18.0, 26.0], rtol=1e-10, progress=False)

@@ -35,6 +35,7 @@ blocks (constant, factored once).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -137,16 +138,13 @@ def elastic_blades(case: Case) -> list[ElasticBlade]:
     >>> len(b), b[0].labels, round(b[0].m_blade, 3)
     (4, ('L1', 'L2'), 94.9)
     """
-    from ..structure.generalized import generalized
-
     check_elastic(case)
-    gs = generalized(case)
-    idx = np.flatnonzero(np.asarray(gs.kinds) == "lag")
-    ix = np.ix_(idx, idx)
-    M, C, K = gs.M[ix], gs.C[ix], gs.K[ix]
-    S, dg = gs.in_plane_moment[idx], gs.lag_hinge_angle[idx]
-    labels = tuple(gs.labels[i] for i in idx)
-    mb = _blade_mass(case)
+    # the structure does not depend on the damper: cached without it (a map over damper
+    # coefficients builds it once per rotor speed)
+    rotor = dataclasses.replace(case.rotor, lag_damper=None)
+    M, C, K, S, dg, labels, mb = _lag_structure(
+        (rotor, case.blade, case.model, case.flight),
+        lambda: dataclasses.replace(case, rotor=rotor, blades=()))
     out = []
     for k in range(1, case.rotor.blades + 1):
         d = damper(case, k)
@@ -158,6 +156,29 @@ def elastic_blades(case: Case) -> list[ElasticBlade]:
                             "has no lag hinge angle for it to act on (set its coefficients "
                             "to 0, or give the blade a lag hinge, root = 'hinged')")
         out.append(ElasticBlade(M, C, K, S, dg, mb, labels, float(kd), float(cd), br))
+    return out
+
+
+_STRUCTURES: dict = {}
+
+
+def _lag_structure(key, make_case):
+    """The lag block of a case's generalized structure (cached on ``key``, the structure's
+    inputs): ``M, C, K, S, dg, labels, m_bl``."""
+    hit = _STRUCTURES.get(key)
+    if hit is not None:
+        return hit
+    from ..structure.generalized import generalized
+
+    case = make_case()
+    gs = generalized(case)
+    idx = np.flatnonzero(np.asarray(gs.kinds) == "lag")
+    ix = np.ix_(idx, idx)
+    out = (gs.M[ix], gs.C[ix], gs.K[ix], gs.in_plane_moment[idx], gs.lag_hinge_angle[idx],
+           tuple(gs.labels[i] for i in idx), _blade_mass(case))
+    if len(_STRUCTURES) >= 256:
+        _STRUCTURES.pop(next(iter(_STRUCTURES)))
+    _STRUCTURES[key] = out
     return out
 
 
