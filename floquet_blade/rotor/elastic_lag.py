@@ -435,6 +435,13 @@ class LagTerms:
 def lag_terms(case: Case, structure, *, gauss_points: int | None = None) -> LagTerms:
     """The lag coordinates' terms of one case (module notes)."""
     eq = elastic_lag_equilibrium(case, structure, gauss_points=gauss_points)
+    if eq.interpolation_error > 1e-6:
+        import warnings
+
+        warnings.warn(f"{case.name}: the elastic blade's periodic equilibrium converged to "
+                      f"{eq.interpolation_error:.1e} only (512 collocation points; the "
+                      "reversed-flow kinks slow it): the perturbation system is linearized "
+                      "about it", stacklevel=3)
     n = len(structure.kinds)
     la = LagAero(case, structure, gauss_points=gauss_points)
     phi = np.asarray(structure.lag_hinge_angle, float)
