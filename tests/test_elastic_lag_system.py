@@ -169,6 +169,14 @@ def test_momentum_inflow_of_the_blades_own_thrust():
     assert eq.inflow == pytest.approx(math.sqrt(eq.C_T / 2), rel=1e-12)
     sigma = 4 * 0.35 / (math.pi * R)
     assert eq.C_T == pytest.approx(sigma * 5.7 / 2 * (0.15 / 3 - eq.inflow / 2), rel=1e-12)
+    # a torsion mode loaded by the lift (x_ea = 0.3, kappa = 0.45): C_T(lambda) is then
+    # not affine (the inflow enters the in-plane stiffness); and forward flight, Glauert's
+    # lambda = C_T / (2 sqrt(mu^2 + lambda^2)) with the mean thrust
+    for c, mu in ((case.with_(torsion_modes=1, EI=3e6, **{"aero.x_ea": 0.3,
+                                                          "aero.kappa": 0.45}), 0.0),
+                  (case.with_(mu=0.2), 0.2)):
+        e = elastic_lag_equilibrium(c)
+        assert 2 * e.inflow * math.hypot(mu, e.inflow) == pytest.approx(e.C_T, rel=1e-10)
 
 
 # ---------------------------------------------------------------------------------------

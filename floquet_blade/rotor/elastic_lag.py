@@ -25,8 +25,8 @@ exactly (``K*(0)`` the damper's static stiffness; the geometric terms quadratic 
 the kinematic ``Omega v_0 w_0'`` downwash, are of higher order and dropped). Then the
 perturbation is linearized about ``theta_op = theta_0 + twist + th . q_0`` and ``w_0'``. The
 inflow is ``flight.inflow``, or with neither ``inflow`` nor ``C_T`` the uniform momentum
-inflow of the blade's own thrust (``lambda = sqrt(C_T / 2)``; ``C_T`` is affine in
-``lambda``, so this is a quadratic, solved exactly).
+inflow of the blade's own thrust (``lambda = sqrt(C_T / 2)``, by the secant method on the
+equilibrium's thrust).
 
 **Equilibrium (forward flight, or cyclic pitch).** The periodic solution of the blade
 linearized at ``q = 0`` under the loads at ``q = 0`` (damper states included), by Fourier
@@ -260,7 +260,7 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
         zero = np.zeros((1, n))
         psi = np.array([0.0])
 
-        def solve(lam):
+        def solve(lam, coarse=False):
             op = OperatingPoint(inflow=lam, q0=zero, q0_dot=zero)
             _, Kl = la.matrices(psi, op, tilt=False)
             K = Ks + Ka + Kl[0] + Kd
@@ -307,7 +307,10 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
             T = float(np.mean(la.thrust(psi, OperatingPoint(inflow=lam, q0=q, q0_dot=dq))))
             return q, res, T, psi
 
-        def solve(lam):
+        def solve(lam, coarse=False):
+            if coarse:                       # one level: the inflow iteration's probe
+                q, res, T, psi = level(lam, 64)
+                return q, res, T, math.inf, psi
             N, prev, err = 64, None, math.inf
             while True:
                 q, res, T, psi = level(lam, N)
@@ -318,33 +321,20 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
                         return q, res, T, err, psi
                 prev, N = q, 2 * N
 
+    memo: dict = {}
+    solve_once = solve
+
+    def solve(lam, coarse=False):            # noqa: F811 - the last solves are reused
+        key = (float(lam), bool(coarse))
+        if key not in memo:
+            memo[key] = solve_once(lam, coarse)
+        return memo[key]
+
     inflow = getattr(case.flight, "inflow", None)
     if inflow is not None:
         lam, src = float(inflow), "flight.inflow"
     else:
-        # C_T(lambda) = a - b lambda exactly (loads and q0 affine in lambda)
-        a = solve(0.0)[2] * ct
-        b = a - solve(1.0)[2] * ct
-        mu = case.mu
-        if hover:
-            disc = b * b + 8.0 * a           # 2 lam^2 = a - b lam
-            if a < 0 or disc < 0:
-                raise CaseError("flight.theta_0", case.flight.theta_0,
-                                "a collective that gives the blade a positive thrust "
-                                "(momentum inflow of its own thrust; C_T at zero inflow is "
-                                f"{a:.4g}), or give flight.inflow")
-            lam = (-b + math.sqrt(disc)) / 4.0
-        else:
-            from scipy.optimize import brentq
-
-            def g(x):                        # lambda = C_T / (2 sqrt(mu^2 + lambda^2))
-                return 2.0 * x * math.hypot(mu, x) - (a - b * x)
-            try:
-                lam = brentq(g, -1.0, 1.0, xtol=1e-15, rtol=1e-14)
-            except ValueError:
-                raise CaseError("flight.inflow", None,
-                                "a uniform inflow (the momentum inflow of the blade's own "
-                                f"thrust has no root in [-1, 1]: C_T(0) = {a:.4g})") from None
+        lam = _momentum_inflow(lambda x, coarse=False: solve(x, coarse)[2] * ct, case, hover)
         src = "momentum"
     q, res, T, err, psi = solve(lam)
     q0 = q.mean(axis=0)
@@ -352,6 +342,52 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
                                  inflow_source=src, C_T=T * ct, residual=res,
                                  hinge_angle=float(phi @ q0), psi=psi,
                                  samples=None if hover else q, interpolation_error=err)
+
+
+def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
+    """The uniform momentum inflow of the blade's own thrust: the root of
+    ``g(lambda) = 2 lambda sqrt(mu^2 + lambda^2) - C_T(lambda)`` by the secant method
+    (``C_T(lambda)`` of the equilibrium; nearly affine: exactly so when the inflow does not
+    change the static stiffness, which it does through the in-plane couplings). In forward
+    flight the iteration runs on the first collocation level and is then corrected with the
+    converged ``C_T`` until ``|g| <= 1e-13``."""
+    mu = case.mu
+
+    def g(x, coarse):
+        return 2.0 * x * math.hypot(mu, x) - C_T(x, coarse)
+
+    a = C_T(0.0, not hover)
+    if hover and a < 0:
+        raise CaseError("flight.theta_0", case.flight.theta_0,
+                        "a collective that gives the blade a positive thrust (momentum "
+                        f"inflow of its own thrust; C_T at zero inflow is {a:.4g}), or give "
+                        "flight.inflow")
+    x0, g0 = 0.0, -a
+    x1 = math.copysign(math.sqrt(abs(a) / 2.0), a) if a else 0.01
+    if mu > 0:
+        x1 = a / (2.0 * math.hypot(mu, x1)) if a else 0.01
+    coarse = not hover
+    slope = None
+    for it in range(60):
+        g1 = g(x1, coarse)
+        if abs(g1) <= 1e-13 or abs(x1 - x0) <= 1e-13:
+            if not coarse:
+                return x1
+            coarse = False                   # converged on the first level: refine
+            continue
+        if coarse and abs(g1) <= 1e-12 and slope is not None:
+            # converged on the first collocation level: correct with the converged C_T,
+            # Newton steps with that level's slope (the two levels' C_T nearly agree)
+            coarse = False
+            continue
+        if coarse or slope is None:
+            slope = (g1 - g0) / (x1 - x0)
+        x0, x1, g0 = x1, x1 - g1 / slope, g1
+        if not math.isfinite(x1) or abs(x1) > 1.0:
+            break
+    raise CaseError("flight.inflow", None,
+                    "a uniform inflow: the momentum inflow of the blade's own thrust did not "
+                    f"converge (C_T at zero inflow {a:.4g}, mu = {mu:g})")
 
 
 def _blockdiag(blocks: np.ndarray) -> np.ndarray:
