@@ -70,15 +70,13 @@ def _sample_indices(grid: np.ndarray, samples: int) -> np.ndarray:
 
 
 @np.errstate(over="ignore", invalid="ignore")
-def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
-    """``Phi(t_j) V`` at the step boundaries ``take`` (from :func:`_sample_indices`).
+def _trajectory_real(F: np.ndarray, X: np.ndarray, take: np.ndarray) -> np.ndarray:
+    """``Phi(t_j) X`` at the step boundaries ``take`` for real columns ``X (..., n, w)``.
 
     The factors of the segments are multiplied in batched tree products, then the
-    segment maps are applied in turn to the real and imaginary parts of ``V`` at once.
-    Works on leading batch axes: ``F (..., N, n, n)``, ``V (..., n, k)`` -> ``(..., m, n, k)``.
+    segment maps are applied in turn. ``F (..., N, n, n)`` -> ``(..., m, n, w)``.
     """
     N, n = F.shape[-3], F.shape[-1]
-    k = V.shape[-1]
     lengths = np.diff(np.concatenate([take, [N]]))
     G = np.empty(F.shape[:-3] + (take.size, n, n), dtype=F.dtype)
     for L in np.unique(lengths):  # one batched tree product per segment length (1 or 2)
@@ -86,18 +84,25 @@ def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
         idx = take[sel][:, None] + np.arange(L)[None, :]  # (segments, L)
         seg = F[..., idx, :, :]  # (..., segments, L, n, n)
         G[..., sel, :, :] = _ordered_product(seg) if L > 1 else seg[..., 0, :, :]
-    X = np.concatenate([V.real, V.imag], axis=-1)
-    if kernels.enabled(n) and np.isrealobj(G):
+    if kernels.enabled(n) and np.isrealobj(G) and np.isrealobj(X):
         lead = X.shape[:-2]
         out = kernels.trajectory(G.reshape((-1,) + G.shape[-3:]),
                                  X.reshape((-1,) + X.shape[-2:]), take.size)
-        out = out.reshape(lead + out.shape[1:])
-        return out[..., :k] + 1j * out[..., k:]
-    out = np.empty(V.shape[:-2] + (take.size, n, 2 * k))
+        return out.reshape(lead + out.shape[1:])
+    out = np.empty(np.broadcast_shapes(X.shape[:-2], G.shape[:-3]) + (take.size,) + X.shape[-2:],
+                   dtype=np.result_type(G, X))
     for i in range(take.size):
         out[..., i, :, :] = X
         if i + 1 < take.size:
             X = G[..., i, :, :] @ X
+    return out
+
+
+def _trajectory(F: np.ndarray, V: np.ndarray, take: np.ndarray) -> np.ndarray:
+    """``Phi(t_j) V`` at the step boundaries ``take`` (from :func:`_sample_indices`): the
+    real and imaginary parts of ``V (..., n, k)`` carried at once -> ``(..., m, n, k)``."""
+    k = V.shape[-1]
+    out = _trajectory_real(F, np.concatenate([V.real, V.imag], axis=-1), take)
     return out[..., :k] + 1j * out[..., k:]
 
 
@@ -121,8 +126,12 @@ def _harmonics(X, t, period, s):
         # uniform samples: the discrete Fourier transform is exactly the trapezoid rule
         H = max(1, (m - 1) // 2)
         js = np.arange(-H, H + 1)
-        c = np.fft.fft(p, axis=-2) / m
-        c = c[..., js % m, :]
+        if m >= DFT_SAMPLES:
+            c = np.fft.fft(p, axis=-2)[..., js % m, :] / m
+        else:  # one matrix product, along a contiguous time axis
+            E = np.exp(-2j * np.pi * ((np.arange(m)[:, None] * js[None, :]) % m) / m) / m
+            q = np.ascontiguousarray(np.swapaxes(p, -1, -2))
+            c = np.swapaxes(q @ E, -1, -2)
         return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
     tt = np.concatenate([t, [period]])
     w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))
@@ -133,16 +142,146 @@ def _harmonics(X, t, period, s):
     return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
 
 
+#: from this many states on, :func:`_resolve` computes each conjugate pair once (below it
+#: the bookkeeping costs what it saves: 0.1-0.3 ms at 4 states, even at 20, 23 -> 17 ms
+#: at 80 states, one thread)
+PAIRED_FROM = 24
+
+
 def _resolve(F, grid, V, s0, period, samples=None):
     """Dominant-harmonic rule: shift each principal exponent by ``i 2 pi j / T``.
 
     Works on leading batch axes (``F (..., N, n, n)``, ``V (..., n, k)``, ``s0 (..., k)``).
     Returns the resolved exponents and the mean square of each state along each mode's
     periodic part, normalised to sum 1 per mode (``(..., k, n)``; independent of ``j``).
+
+    For real factors the mode of a conjugate pair is not computed twice: the conjugate of
+    a mode (eigenvector and exponent exactly conjugate to an earlier one) has the conjugate
+    trajectory, its harmonic ``j`` is the pair's ``-j`` and its mean square the pair's. The
+    trajectories are carried as real columns (one per real mode, two per pair).
     """
+    if not (np.isrealobj(F) and V.ndim >= 2 and V.shape[-1] > 1 and V.shape[-2] >= PAIRED_FROM):
+        return _resolve_direct(F, grid, V, s0, period, samples)
+    lead, (n, k) = V.shape[:-2], V.shape[-2:]
+    B = int(np.prod(lead, dtype=np.int64))
+    Vf, sf = V.reshape(B, n, k), s0.reshape(B, k)
+    Ff = np.broadcast_to(F, lead + F.shape[-3:]).reshape((B,) + F.shape[-3:])
+    # partner[b, i] = j < i whose mode is exactly conjugate to mode i, else -1
+    same = np.all(Vf[:, :, :, None] == np.conj(Vf)[:, :, None, :], axis=1)      # (B, k, k)
+    same &= sf[:, :, None] == np.conj(sf)[:, None, :]
+    same &= np.tri(k, k, -1, dtype=bool)[None]
+    cplx = np.any(Vf.imag != 0, axis=1) | (sf.imag != 0)                          # (B, k)
+    paired = same.any(axis=-1) & cplx
+    partner = np.where(paired, np.argmax(same, axis=-1), -1)
+    primary = ~paired
+    nreal = np.sum(primary & ~cplx, axis=-1)
+    ncplx = np.sum(primary & cplx, axis=-1)
+    idx = _sample_indices(grid, samples or RESOLVE_SAMPLES)
+    t = grid[idx] - grid[0]
+    jh = np.zeros((B, k), dtype=int)
+    ms = np.zeros((B, k, n))
+    # systems of the same make-up are computed together (a system's result does not
+    # depend on the others: the same array shapes whatever the batch)
+    keys = nreal * (k + 1) + ncplx
+    for key in np.unique(keys):
+        rows = np.nonzero(keys == key)[0]
+        prim = [np.nonzero(primary[b])[0] for b in rows]     # same count for every row
+        K = prim[0].size
+        pcols = np.array(prim)                                # (r, K)
+        iscx = np.take_along_axis(cplx[rows], pcols, axis=-1)  # (r, K)
+        W = K + int(iscx[0].sum())
+        # real columns: Re v for every primary mode, then Im v for the complex ones
+        X = np.zeros((rows.size, n, W))
+        Vp = np.take_along_axis(Vf[rows], pcols[:, None, :], axis=-1)   # (r, n, K)
+        X[:, :, :K] = Vp.real
+        im_pos = np.full((rows.size, K), -1)
+        for r in range(rows.size):
+            c = np.nonzero(iscx[r])[0]
+            X[r, :, K:K + c.size] = Vp[r].imag[:, c]
+            im_pos[r, c] = K + np.arange(c.size)
+        Y = _trajectory_real(Ff[rows], X, idx)                          # (r, m, n, W)
+        Y = np.ascontiguousarray(np.transpose(Y, (0, 3, 2, 1)))          # (r, W, n, m)
+        has_im = (im_pos >= 0)[:, :, None, None]
+        Yi = np.take_along_axis(Y, np.maximum(im_pos, 0)[:, :, None, None], axis=1)
+        Z = Y[:, :K] + 1j * np.where(has_im, Yi, 0.0)                    # (r, K, n, m)
+        sp = np.take_along_axis(sf[rows], pcols, axis=-1)               # (r, K)
+        js, power, msq = _harmonic_power(Z, t, period, sp)
+        jrows = jh[rows]
+        np.put_along_axis(jrows, pcols, _dominant(js, power), axis=-1)
+        jh[rows] = jrows
+        mrows = ms[rows]
+        mrows[np.arange(rows.size)[:, None], pcols] = msq
+        ms[rows] = mrows
+    # the conjugate of a mode: harmonic -j, the same mean square
+    bb, ii = np.nonzero(paired)
+    jh[bb, ii] = -jh[bb, partner[bb, ii]]
+    ms[bb, ii] = ms[bb, partner[bb, ii]]
+    s = sf + 2j * np.pi * jh / period
+    return s.reshape(lead + (k,)), ms.reshape(lead + (k, n))
+
+
+#: harmonics whose power is within this fraction of the largest tie (round-off decides
+#: between them otherwise: a real mode has equal power at j and -j)
+TIE = 1e-9
+
+
+def _dominant(js: np.ndarray, power: np.ndarray) -> np.ndarray:
+    """The dominant harmonic of each row of ``power (..., H)`` over ``js`` (symmetric
+    ``-H..H``): among the harmonics within ``TIE`` of the largest, the lowest ``|j|``,
+    then the negative one."""
+    top = power >= (1.0 - TIE) * np.max(power, axis=-1, keepdims=True)
+    rank = np.abs(js) * 2 + (js > 0)                 # 0, -1, 1, -2, 2, ...
+    return js[np.argmin(np.where(top, rank, np.iinfo(np.int64).max), axis=-1)]
+
+
+def _smooth(m: int) -> bool:
+    """Whether ``m`` has no prime factor above 7 (a fast FFT length)."""
+    for p in (2, 3, 5, 7):
+        while m % p == 0 and m > 1:
+            m //= p
+    return m == 1
+
+
+#: below this many samples the harmonics are one matrix product (zgemm) rather than an
+#: FFT (as fast or faster there, whatever the factors of the sample count)
+DFT_SAMPLES = 100
+
+
+@np.errstate(over="ignore", invalid="ignore", under="ignore")
+def _harmonic_power(Z, t, period, s):
+    """Harmonic numbers, harmonic power ``(..., K, H)`` and normalised mean square
+    ``(..., K, n)`` of the periodic parts ``exp(-s t) x(t)`` of trajectories
+    ``Z (..., K, n, m)`` (time last: what :func:`_resolve` needs of :func:`_harmonics`)."""
+    m = t.size
+    p = Z * np.exp(-s[..., :, None, None] * t)
+    a2 = p.real ** 2 + p.imag ** 2
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        msq = np.mean(a2, axis=-1)
+        msq = np.nan_to_num(msq / np.sum(msq, axis=-1, keepdims=True), nan=0.0)
+    H = max(1, (m - 1) // 2)
+    js = np.arange(-H, H + 1)
+    q = p   # (..., K, n, m): one product per mode, its shape the same in any batch
+    if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
+        # uniform samples: the discrete Fourier transform is the trapezoid rule
+        if m >= DFT_SAMPLES:
+            c = np.fft.fft(q, axis=-1)[..., js % m] / m
+        else:
+            E = np.exp(-2j * np.pi * ((np.arange(m)[:, None] * js[None, :]) % m) / m) / m
+            c = q @ E
+    else:
+        tt = np.concatenate([t, [period]])
+        w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))
+        E = np.exp(-2j * np.pi * t[:, None] * js[None, :] / period) * (w / period)[:, None]
+        c = q @ E
+    power = (c.real ** 2 + c.imag ** 2).sum(axis=-2)
+    return js, np.nan_to_num(power, nan=0.0, posinf=0.0), msq
+
+
+def _resolve_direct(F, grid, V, s0, period, samples=None):
+    """:func:`_resolve` mode by mode (complex factors)."""
     modes = _modes_from(F, grid, V, s0, period, samples)
     power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
-    j = modes.harmonic_numbers[np.argmax(power, axis=-1)]
+    j = _dominant(modes.harmonic_numbers, power)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         ms = np.mean(np.abs(modes.periodic) ** 2, axis=-2)
         ms = np.nan_to_num(ms / np.sum(ms, axis=-1, keepdims=True), nan=0.0)

@@ -31,6 +31,20 @@ REFINE_TARGET = 0.6
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
 
+#: from this first step count on, the automatic comparison run takes a third of the steps
+#: rather than half (its cost falls from 1/2 to 1/3 of the run checked; the comparison
+#: run then still has 24 steps or more, where the error of the benchmark's classes, the
+#: blade and the rotor already falls as h^6: ratio 63-70 for 24 -> 48 steps against 64)
+THIRD_FROM = 72
+
+
+def _coarse(N):
+    """Steps of the comparison run of a first guess ``N`` (automatic steps)."""
+    N = np.asarray(N)
+    out = np.where(N >= THIRD_FROM, N // 3, N // 2)
+    return int(out) if out.ndim == 0 else out
+
+
 def _matrix_change(Q: np.ndarray, Qc: np.ndarray) -> np.ndarray:
     """``||Q - Qc||_F / ||Q||_F`` over the last two axes: the refinement measure.
 
@@ -226,7 +240,7 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0):
     else:
         Qprev = np.empty((P, n, n), dtype=probe.dtype)
         steps_prev = np.zeros(P, dtype=int)
-        for _c, sel, _F, grid, Q in run(everyone, N // 2, False):
+        for _c, sel, _F, grid, Q in run(everyone, _coarse(N), False):
             Qprev[sel] = Q
             steps_prev[sel] = grid.size - 1
         todo, counts = everyone, N
@@ -283,7 +297,8 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
 
     ``compute(N) -> (F, grid, Q, nfev)`` (``Q`` may carry leading batch axes). With
     ``fixed``, ``N1`` is the caller's step count and the check is the change from ``N1 // 2``.
-    Otherwise ``N1`` is a first guess: the change between ``N1 // 2`` and ``N1`` gives the
+    Otherwise ``N1`` is a first guess: the change between ``_coarse(N1)`` (``N1 // 2``, or
+    ``N1 // 3`` from ``THIRD_FROM`` steps on) and ``N1`` gives the
     Richardson estimate ``change / (r**order - 1)`` of the error at ``N1`` (``r`` the ratio of
     step counts); when it exceeds ``rtol`` the step count needed is predicted from it
     (at least ``2**(1/order)`` times more) and the comparison repeated, until the estimate meets ``rtol``
@@ -303,7 +318,7 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
         est = np.maximum(ESTIMATE_SAFETY * change * r ** order / max(r ** order - 1.0, 1e-12),
                          EPS * N1)
         return F, grid, Q, change, est, k + kf
-    _F, gc, Qc, nfev = compute(N1 // 2)
+    _F, gc, Qc, nfev = compute(N1 // 2 if fixed else _coarse(N1))
     steps_c = gc.size - 1
     N = N1
     while True:
