@@ -225,3 +225,22 @@ def test_paired_mode_resolution_is_batch_independent_and_agrees_mode_by_mode():
     mags = np.abs(res.multipliers)
     tol = 1e-13 * mags.max() / mags + 1e-12
     assert np.all(np.abs(ms_direct[order] - res.mode_mean_square) <= tol[:, None])
+
+
+@pytest.mark.parametrize("t0", [0.0, 1.0])
+def test_single_system_trace_integral_with_a_seam_jump(t0):
+    # a sawtooth a(t) = -0.1 - 0.3 (t mod T) / T jumps at the seam: the 64-sample trapezoid
+    # rule of the first guess is then not trusted and the Gauss rule, split at the seam
+    # (and at the call's edges), integrates it exactly: int a = -0.25 T
+    def A(t):
+        t = np.atleast_1d(np.asarray(t, float))
+        return (-0.1 - 0.3 * np.mod(t, T) / T)[:, None, None] * np.eye(2)
+
+    sys = fb.PeriodicSystem(A, T, vectorized=True)
+    res = fb.floquet(sys, t0=t0, warn=False)
+    assert res.trace_integral == pytest.approx(-0.5 * T, rel=1e-13)
+    assert res.status == 0 and res.liouville_residual < 1e-9
+    smooth = fb.floquet(diagonal()[0])
+    assert smooth.trace_integral == pytest.approx(
+        float(np.sum(T * np.array([0.02, -0.3, -1.1])
+                     + T * np.array([0.5, 1.2, -0.8]) * scipy.special.i0(1.0))), rel=1e-13)

@@ -228,6 +228,22 @@ def _opt(x):
 TRACE_INTERVALS = 8
 
 
+def _probe_trace(probe: np.ndarray, period: float):
+    """``int tr A`` from the 64 even samples the automatic first guess takes
+    (``probe (..., 64, n, n)``), and whether to trust it, per system.
+
+    With no kink inside the period the trapezoid rule on 64 even samples is exact for the
+    harmonics of ``tr A`` below 64; it is kept for a system when the rule on every other
+    sample (32) agrees with it to 1e-13 of the integral's scale (a jump at the seam, or
+    harmonics up to 32 and beyond, fail that and go to the Gauss rule).
+    """
+    tr = np.trace(probe, axis1=-2, axis2=-1).real               # (..., 64)
+    t64 = period * np.mean(tr, axis=-1)
+    t32 = period * np.mean(tr[..., ::2], axis=-1)
+    ok = np.abs(t64 - t32) <= 1e-13 * period * np.max(np.abs(tr), axis=-1) + 1e-300
+    return t64, ok
+
+
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
             estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None,
@@ -384,10 +400,10 @@ def floquet(
     chunks = _check_chunks(options.get("chunks", DEFAULT_CHUNKS))
     resolve = bool(options.get("resolve", True))
     schur = _check_schur(schur)
-    trace_int = system.trace_integral(t0)
     rtol_check = max(CHECK_TOL, 10 * rtol)
 
     if method == "scipy":
+        trace_int = system.trace_integral(t0)
         F, grid, nfev = _scipy_monodromy(system, t0, rtol if "rtol" in options else 1e-12,
                                          float(options.get("atol", 1e-14)),
                                          options.get("integrator", "DOP853"),
@@ -401,9 +417,17 @@ def floquet(
 
     sampler = system.sample
     nfev = 0
-    F, grid, Q, change, est, k = _integrate(sampler, T, system.n, 1, method, steps, rtol,
-                                            max_steps, refine, all_edges, t0)
+    F, grid, Q, change, est, k, probe = _integrate(sampler, T, system.n, 1, method, steps,
+                                                   rtol, max_steps, refine, all_edges, t0)
     nfev += k
+    # trace integral, independent of the method's own nodes: from the first guess's 64
+    # samples when A has no kink inside the period (as floquet_batch), else Gauss-Legendre
+    trace_int = math.nan
+    if steps is None and len(all_edges) == 1:
+        t64, ok = _probe_trace(probe, T)
+        trace_int = float(t64) if bool(ok) else math.nan
+    if math.isnan(trace_int):
+        trace_int = system.trace_integral(t0, edges=all_edges)
     change, est = _opt(change), _opt(est)
     lam, V, used = _spectrum(F, Q, schur, chunks, trace_int)
     res = _finish(system=system, method=method, period=T, t0=t0, F=F, grid=grid, Q=Q, lam=lam,
@@ -500,20 +524,14 @@ def floquet_batch(
         groups, nfev, probe = _integrate_each(sampler, T, n, method, rtol, max_steps, refine,
                                               all_edges, t0)
     else:
-        F, grid, Q, change, est, nfev = _integrate(sampler, T, n, None, method, steps, rtol,
-                                                   max_steps, refine, all_edges, t0)
+        F, grid, Q, change, est, nfev, _probe = _integrate(sampler, T, n, None, method, steps,
+                                                           rtol, max_steps, refine, all_edges, t0)
         groups = [(np.arange(Q.shape[0]), F, grid, Q, change, est)]
     P = sum(g[0].size for g in groups)
     # trace integral, independent of the method's own quadrature
     trace_all = np.full(P, np.nan)
     if steps is None and len(all_edges) == 1:
-        # no kink inside the period: the trapezoid rule on the probe's 64 even samples is
-        # exact for the harmonics of tr A below 64; kept for a system when the rule on
-        # every other sample (32) agrees with it to 1e-13 of the integral's scale
-        tr = np.trace(probe, axis1=-2, axis2=-1).real               # (P, 64)
-        t64 = T * np.mean(tr, axis=-1)
-        t32 = T * np.mean(tr[:, ::2], axis=-1)
-        ok = np.abs(t64 - t32) <= 1e-13 * T * np.max(np.abs(tr), axis=-1) + 1e-300
+        t64, ok = _probe_trace(probe, T)
         trace_all[ok] = t64[ok]
     if np.isnan(trace_all).any():
         # 8-point Gauss-Legendre on TRACE_INTERVALS intervals split at the edges (exact to

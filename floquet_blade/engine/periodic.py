@@ -187,9 +187,11 @@ class PeriodicSystem:
         return self.sample(t)
 
     def trace_integral(self, t0: float = 0.0, nodes_per_interval: int = 8,
-                       intervals: int = 16) -> float:
-        """``int_{t0}^{t0+T} tr A(t) dt`` by composite Gauss-Legendre quadrature split at the edges."""
-        grid = step_grid(self.period, intervals, self.edges, t0)
+                       intervals: int = 16, edges: Sequence[float] | None = None) -> float:
+        """``int_{t0}^{t0+T} tr A(t) dt`` by composite Gauss-Legendre quadrature split at the
+        edges (the system's own, or ``edges`` when given)."""
+        grid = step_grid(self.period, intervals, self.edges if edges is None else tuple(edges),
+                         t0)
         x, w = _gauss(int(nodes_per_interval))
         a, b = grid[:-1], grid[1:]
         t = (0.5 * (a + b))[:, None] + (0.5 * (b - a))[:, None] * x[None, :]

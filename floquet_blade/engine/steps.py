@@ -31,17 +31,19 @@ REFINE_TARGET = 0.6
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
 
-#: from this first step count on, the automatic comparison run takes a third of the steps
-#: rather than half (its cost falls from 1/2 to 1/3 of the run checked; the comparison
-#: run then still has 24 steps or more, where the error of the benchmark's classes, the
-#: blade and the rotor already falls as h^6: ratio 63-70 for 24 -> 48 steps against 64)
-THIRD_FROM = 72
+#: the automatic comparison run of a first guess of ``N`` steps takes ``N // r`` steps,
+#: ``r = 2``, or ``r = 3`` from ``THIRD_FROM`` steps and ``r = 4`` from ``QUARTER_FROM`` on:
+#: its cost falls from 1/2 to 1/3 or 1/4 of the run it checks while it keeps 16 steps or
+#: more, where the error of the benchmark's classes, a blade and a rotor already falls as
+#: ``h^order`` (``docs/engine.md``: error over the plain estimate 0.5-1.08 for r = 3 and 4)
+THIRD_FROM = 48
+QUARTER_FROM = 96
 
 
 def _coarse(N):
     """Steps of the comparison run of a first guess ``N`` (automatic steps)."""
     N = np.asarray(N)
-    out = np.where(N >= THIRD_FROM, N // 3, N // 2)
+    out = np.where(N >= QUARTER_FROM, N // 4, np.where(N >= THIRD_FROM, N // 3, N // 2))
     return int(out) if out.ndim == 0 else out
 
 
@@ -344,7 +346,8 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
     """A fixed-step method at the given or an automatic step count, with its check.
 
     ``batch`` is the number of systems sampled together (None: read it from the samples).
-    Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`).
+    Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`) and the
+    samples of ``A`` the first guess took (64 even ones with automatic steps, else 16).
     """
     meth = METHODS[method]
     nfev = 0
@@ -371,5 +374,5 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
 
     F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
                                                fixed=steps is not None, refine=refine)
-    return F, grid, Q, change, est, nfev + k
+    return F, grid, Q, change, est, nfev + k, probe
 
