@@ -59,6 +59,10 @@ import floquet_blade as fb  # noqa: E402
 PERIOD = 2 * np.pi
 #: skip a method whose stored factors (steps x n x n x 8 bytes) would exceed this
 MEMORY_LIMIT = 1e9
+#: the goal (issue 10): the default method at least this much faster than the baseline ...
+GOAL_RATIO = 3.0
+#: ... at a relative error of [Q] of at most this (run with --rtol 1e-8)
+GOAL_ERROR = 1e-8
 
 
 def make_system(n: int, seed: int = 20261214):
@@ -216,6 +220,7 @@ def main(argv=None) -> int:
     print("-" * len(header))
     default = inspect.signature(fb.floquet).parameters["method"].default
     opts = {} if args.rtol is None else {"rtol": args.rtol}
+    goal_rows = []
     for cls in args.classes:
         steps_seen: dict[str, int] = {}
         for n in args.sizes:
@@ -246,11 +251,26 @@ def main(argv=None) -> int:
                 est = res.error_estimate
                 steps_seen[method] = res.steps
                 mark = "   <- default method" if method == default else ""
+                if method == default:
+                    goal_rows.append((cls, n, tb_ / t, np.median(ratios), ratios.min(),
+                                      ratios.max(), eq, est, res.status))
                 spread = f"({np.median(ratios):.2f}, {ratios.min():.2f}-{ratios.max():.2f})"
                 print(f"{cls:<11} {n:>3} {method:<9} {res.steps:>6} {t:9.4f} {tb_ / t:8.2f} "
                       f"{spread:>19} {eq:8.1e} {est if est is not None else float('nan'):8.1e} "
                       f"{e_rho:8.1e} {e_own:8.1e} {res.status:>2}{mark}")
             print()
+    if goal_rows:
+        print(f"Goal: the default method ({default}) with its accuracy evidence at least "
+              f"{GOAL_RATIO:g}x the baseline at an error of [Q] of at most {GOAL_ERROR:g}")
+        print(f"{'class':<11} {'n':>3} {'ratio':>6} {'(median, range)':>19} {'err [Q]':>8} "
+              f"{'estimate':>8} {'st':>2}  met")
+        for cls, n, ratio, med, lo, hi, eq, est, st in goal_rows:
+            met = ratio >= GOAL_RATIO and eq <= GOAL_ERROR and st == 0
+            spread = f"({med:.2f}, {lo:.2f}-{hi:.2f})"
+            print(f"{cls:<11} {n:>3} {ratio:6.2f} {spread:>19} {eq:8.1e} "
+                  f"{est if est is not None else float('nan'):8.1e} {st:>2}  "
+                  f"{'yes' if met else 'NO'}")
+        print()
     print("speed-up = best baseline time / best method time (> 1: faster than the baseline); in")
     print("brackets the median and range of the ratio within each repeat (both timed back to back).")
     print("err [Q] = ||Q - Q_ref||_F / ||Q_ref||_F; estimate = the result's error_estimate;")

@@ -8,6 +8,7 @@ exactly, whatever ``|Im| T``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -126,12 +127,11 @@ def _harmonics(X, t, period, s):
         # uniform samples: the discrete Fourier transform is exactly the trapezoid rule
         H = max(1, (m - 1) // 2)
         js = np.arange(-H, H + 1)
-        if m >= DFT_SAMPLES:
+        if _fft_friendly(m):
             c = np.fft.fft(p, axis=-2)[..., js % m, :] / m
-        else:  # one matrix product, along a contiguous time axis
-            E = np.exp(-2j * np.pi * ((np.arange(m)[:, None] * js[None, :]) % m) / m) / m
+        else:  # a large prime factor: the DFT as one matrix product per mode
             q = np.ascontiguousarray(np.swapaxes(p, -1, -2))
-            c = np.swapaxes(q @ E, -1, -2)
+            c = np.swapaxes(q @ _dft(m), -1, -2)
         return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
     tt = np.concatenate([t, [period]])
     w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))
@@ -242,9 +242,30 @@ def _smooth(m: int) -> bool:
     return m == 1
 
 
-#: below this many samples the harmonics are one matrix product (zgemm) rather than an
-#: FFT (as fast or faster there, whatever the factors of the sample count)
-DFT_SAMPLES = 100
+#: sample counts with a prime factor above this get their harmonics from one matrix
+#: product per mode rather than an FFT (pocketfft's large-prime path: 67 samples of 80
+#: states' 40 modes took 7.0 ms by FFT, 5.2 ms as a product; 69 = 3 x 23 is fast either way)
+FFT_PRIME = 50
+
+
+def _fft_friendly(m: int) -> bool:
+    """Whether ``m`` has no prime factor above ``FFT_PRIME``."""
+    f = 2
+    while f * f <= m:
+        while m % f == 0:
+            m //= f
+        f += 1
+    return m <= FFT_PRIME
+
+
+@functools.lru_cache(maxsize=16)
+def _dft(m: int) -> np.ndarray:
+    """The trapezoid-rule DFT matrix ``(m, 2H + 1)`` of harmonics ``-H..H``, read-only."""
+    H = max(1, (m - 1) // 2)
+    js = np.arange(-H, H + 1)
+    E = np.exp(-2j * np.pi * ((np.arange(m)[:, None] * js[None, :]) % m) / m) / m
+    E.flags.writeable = False
+    return E
 
 
 @np.errstate(over="ignore", invalid="ignore", under="ignore")
@@ -263,11 +284,10 @@ def _harmonic_power(Z, t, period, s):
     q = p   # (..., K, n, m): one product per mode, its shape the same in any batch
     if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
         # uniform samples: the discrete Fourier transform is the trapezoid rule
-        if m >= DFT_SAMPLES:
+        if _fft_friendly(m):
             c = np.fft.fft(q, axis=-1)[..., js % m] / m
         else:
-            E = np.exp(-2j * np.pi * ((np.arange(m)[:, None] * js[None, :]) % m) / m) / m
-            c = q @ E
+            c = q @ _dft(m)
     else:
         tt = np.concatenate([t, [period]])
         w = 0.5 * (np.diff(tt) + np.diff(np.concatenate([[tt[-2] - period], tt[:-1]])))

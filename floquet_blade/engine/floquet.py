@@ -73,11 +73,15 @@ class FloquetResult:
     exponents_principal : ndarray (n,)
         ``log(multipliers) / T`` with the principal logarithm.
     refinement_error : float or None
-        Relative (Frobenius) change of [Q] between ``steps / 2`` and ``steps`` (or, with
-        automatic steps, the last doubling); for the returned result the error is about
-        this divided by ``2**order - 1``.
+        Relative (Frobenius) change of [Q] between the comparison run and ``steps``: with
+        a given ``steps``, the run at ``steps / 2``; with automatic steps, the run at
+        ``N / 2``, ``N / 3`` or ``N / 4`` of a first guess of ``N`` steps (fewer than 48,
+        48 to 95, 96 or more), or the previous count of a refinement. For the returned
+        result the error is about this divided by ``r**order - 1`` (``r`` the ratio of
+        the two step counts).
     error_estimate : float or None
-        Richardson estimate of the relative error of [Q] from that change.
+        Richardson estimate of the relative error of [Q] from that change, times
+        ``ESTIMATE_SAFETY = 1.5``: a bound (``docs/engine.md``).
     liouville_residual : float
         ``|ln det Q - int tr A dt|`` (a relative error of ``det Q``).
     status : int
