@@ -244,3 +244,31 @@ def test_single_system_trace_integral_with_a_seam_jump(t0):
     assert smooth.trace_integral == pytest.approx(
         float(np.sum(T * np.array([0.02, -0.3, -1.1])
                      + T * np.array([0.5, 1.2, -0.8]) * scipy.special.i0(1.0))), rel=1e-13)
+
+
+def test_spread_multipliers_from_few_well_conditioned_groups(monkeypatch):
+    # 30 damped modes of a non-normal constant A: multipliers exp(T lambda_k) exactly, from
+    # 0.53 down to 1.2e-11. The Liouville bound of the spread (the sum over all modes)
+    # asks for a group per step; groups of condition <= GROUP_COND do as well, and each
+    # multiplier is still right relative to its own size
+    from floquet_blade.engine import spectra
+
+    n = 30
+    rng = np.random.default_rng(7)
+    S = np.eye(n) + 0.3 * rng.standard_normal((n, n)) / np.sqrt(n)
+    lam = np.linspace(-4.0, -0.1, n)
+    A0 = S @ np.diag(lam) @ np.linalg.inv(S)
+    exact = np.sort(np.exp(T * lam))
+    seen = []
+    real = spectra._conditioned_groups
+
+    def spy(F, ps, gmax):
+        for g, sel, C in real(F, ps, gmax):
+            seen.append((g, gmax))
+            yield g, sel, C
+
+    monkeypatch.setattr(spectra, "_conditioned_groups", spy)
+    res = fb.floquet(lambda t: A0, T, steps=64)
+    got = np.sort(np.abs(res.multipliers))
+    assert np.max(np.abs(got - exact) / exact) < 1e-8
+    assert seen and all(g < gmax for g, gmax in seen)

@@ -294,6 +294,46 @@ def _deflation_chunks(n: int, lam: np.ndarray, trace_int: float, chunks: int, N:
     return int(max(2, min(need, chunks, N)))
 
 
+#: factor groups tried first for the multipliers of a product whose magnitudes spread
+START_GROUPS = 8
+#: a group count is kept when every group's 1-norm condition number is at most this (so
+#: that each group and its inverse are formed to about 1e4 eps); otherwise it is doubled,
+#: up to the count the Liouville bound of :func:`_deflation_chunks` asks for
+GROUP_COND = 1e4
+
+
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")
+def _conditioned_groups(F: np.ndarray, ps: np.ndarray, gmax: int):
+    """Factor groups for the products ``F[ps]``: from ``START_GROUPS`` (doubling) the first
+    count whose groups are all conditioned below ``GROUP_COND``, at most ``gmax``.
+
+    The Liouville bound on the spread (:func:`_deflation_chunks`) sums the log-spread of
+    every multiplier, which for many strongly damped modes asks for a group per step
+    (67 groups for the 80-state damped benchmark, whose multipliers span 11 orders: 8
+    groups of condition below 1e3 do, 14 -> 5 ms). Each product's count depends on its
+    own factors only. Yields ``(groups, indices, group products)``.
+    """
+    g = min(gmax, START_GROUPS)
+    while ps.size:
+        C = _chunk_products(F[ps], g)                           # (m, g, n, n)
+        if g >= gmax:
+            yield g, ps, C
+            return
+        ok = np.zeros(ps.size, dtype=bool)
+        norm = np.abs(C).sum(axis=-2).max(axis=-1)              # (m, g)
+        for i in range(ps.size):
+            try:
+                inv = np.linalg.inv(C[i])
+            except np.linalg.LinAlgError:
+                continue
+            cond = norm[i] * np.abs(inv).sum(axis=-2).max(axis=-1)
+            ok[i] = bool(np.all(np.isfinite(cond)) and np.max(cond) <= GROUP_COND)
+        if ok.any():
+            yield g, ps[ok], C[ok]
+        ps = ps[~ok]
+        g = min(2 * g, gmax)
+
+
 def _spectrum(F, Q, schur, chunks, trace_int=math.nan):
     """Multipliers (sorted) and eigenvectors of Q, using periodic Schur when asked or needed."""
     lam, V, used = _spectra(F[None], Q[None], schur, chunks, np.array([trace_int], float))
@@ -336,13 +376,19 @@ def _spectra(F, Q, schur, chunks, trace_int):
             W = _periodic_schur_eigvals(_chunk_products(F[p], chunks))
             lam[p], V[p], used[p] = W, V[p][:, _match(W, lam[p])], True
     elif want.any():
-        buckets: dict[int, list[int]] = {}
+        limits: dict[int, list[int]] = {}
         for p in np.nonzero(want)[0]:
             g = _deflation_chunks(n, lam[p], float(trace_int[p]), chunks, F.shape[-3])
-            buckets.setdefault(g, []).append(int(p))
-        for g, ps in buckets.items():
+            limits.setdefault(g, []).append(int(p))
+        buckets: dict[int, list] = {}
+        for gmax, ps in limits.items():
+            for g, sel, C in _conditioned_groups(F, np.array(ps), gmax):
+                buckets.setdefault(g, []).append((sel, C))
+        for g, parts in buckets.items():
+            ps = np.concatenate([sel for sel, _C in parts])
+            C = np.concatenate([C for _sel, C in parts])
             try:
-                W = _deflated_eigvals_batch(_chunk_products(F[ps], g), lam=lam[ps])
+                W = _deflated_eigvals_batch(C, lam=lam[ps])
             except (ValueError, np.linalg.LinAlgError):  # overflow inside: keep eig's values
                 W = lam[ps]  # the Liouville check then reports the inaccuracy
             for i, p in enumerate(ps):
