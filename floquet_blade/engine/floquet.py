@@ -42,7 +42,8 @@ from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
 from .periodic import PeriodicSystem, _gauss, as_system, check_period, step_grid
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
-from .steps import DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each
+from .steps import (DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each,
+                    _probe_trace)
 
 __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
            "monodromy_factors"]
@@ -231,21 +232,6 @@ def _opt(x):
 #: intervals of the composite Gauss rule for the trace integral of floquet_batch
 TRACE_INTERVALS = 8
 
-
-def _probe_trace(probe: np.ndarray, period: float):
-    """``int tr A`` from the 64 even samples the automatic first guess takes
-    (``probe (..., 64, n, n)``), and whether to trust it, per system.
-
-    With no kink inside the period the trapezoid rule on 64 even samples is exact for the
-    harmonics of ``tr A`` below 64; it is kept for a system when the rule on every other
-    sample (32) agrees with it to 1e-13 of the integral's scale (a jump at the seam, or
-    harmonics up to 32 and beyond, fail that and go to the Gauss rule).
-    """
-    tr = np.trace(probe, axis1=-2, axis2=-1).real               # (..., 64)
-    t64 = period * np.mean(tr, axis=-1)
-    t32 = period * np.mean(tr[..., ::2], axis=-1)
-    ok = np.abs(t64 - t32) <= 1e-13 * period * np.max(np.abs(tr), axis=-1) + 1e-300
-    return t64, ok
 
 
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")

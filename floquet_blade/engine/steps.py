@@ -292,6 +292,22 @@ def probe_times_auto(T: float, t0: float) -> np.ndarray:
     return t0 + T * np.arange(64) / 64
 
 
+def _probe_trace(probe: np.ndarray, period: float):
+    """``int tr A`` from the 64 even samples the automatic first guess takes
+    (``probe (..., 64, n, n)``), and whether to trust it, per system.
+
+    With no kink inside the period the trapezoid rule on 64 even samples is exact for the
+    harmonics of ``tr A`` below 64; it is kept for a system when the rule on every other
+    sample (32) agrees with it to 1e-13 of the integral's scale (a jump at the seam, or
+    harmonics up to 32 and beyond, fail that and go to the Gauss rule).
+    """
+    tr = np.trace(probe, axis1=-2, axis2=-1).real               # (..., 64)
+    t64 = period * np.mean(tr, axis=-1)
+    t32 = period * np.mean(tr[..., ::2], axis=-1)
+    ok = np.abs(t64 - t32) <= 1e-13 * period * np.max(np.abs(tr), axis=-1) + 1e-300
+    return t64, ok
+
+
 @np.errstate(over="ignore", invalid="ignore")
 def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
                   fixed: bool, refine: bool):
