@@ -272,3 +272,33 @@ def test_spread_multipliers_from_few_well_conditioned_groups(monkeypatch):
     got = np.sort(np.abs(res.multipliers))
     assert np.max(np.abs(got - exact) / exact) < 1e-8
     assert seen and all(g < gmax for g, gmax in seen)
+
+
+def test_comparison_run_size_and_the_estimate_from_it(monkeypatch):
+    # the comparison run of a first guess of N steps has N/2 (N < 48), N/3 (48-95) or N/4
+    # (N >= 96) steps, and error_estimate = ESTIMATE_SAFETY * change / (r**6 - 1)
+    from floquet_blade.engine import steps as st
+
+    calls = []
+    real = st.monodromy_factors
+
+    def spy(sampler, period, N, *args, **kwargs):
+        calls.append(N)
+        return real(sampler, period, N, *args, **kwargs)
+
+    monkeypatch.setattr(st, "monodromy_factors", spy)
+    sys, exact = commuting()
+    seen = set()
+    for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10):
+        calls.clear()
+        res = fb.floquet(sys, rtol=rtol, warn=False)
+        N = calls[1]
+        r = 4 if N >= 96 else 3 if N >= 48 else 2
+        seen.add(r)
+        assert len(calls) == 2 and N == res.steps and calls[0] == N // r, calls
+        ratio = N / calls[0]
+        assert res.error_estimate == pytest.approx(
+            max(st.ESTIMATE_SAFETY * res.refinement_error / (ratio ** 6 - 1), st.EPS * N),
+            rel=1e-12)
+        check(res, exact, rtol)
+    assert seen == {2, 3, 4}
