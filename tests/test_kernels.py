@@ -295,3 +295,33 @@ def test_import_without_a_writable_cache_directory():
                          timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[[2.0, 1.0], [0.0, 1.0]]"
+
+
+@pytest.mark.parametrize("n", [3, 20, 40])
+def test_fused_passes_give_the_numpy_factors_bit_for_bit(monkeypatch, n):
+    # engine/fused.py replaces the elementwise work of the numpy Magnus-6 step (n above
+    # MAX_STATES) and of the Taylor blocks of expm_batch: same operations, same order, so
+    # the factors and exponentials are the same with the kernels on or off
+    from floquet_blade.engine import fused
+
+    rng = np.random.default_rng(n)
+    A0, A1 = (rng.standard_normal((n, n)) / np.sqrt(n) for _ in range(2))
+    grid = np.linspace(0.0, 2 * np.pi, 38)
+    t = methods._nodes(grid, GL3)
+    A = A0 + np.cos(t)[:, None, None] * A1 - 0.5 * np.eye(n)
+    scale = methods._balance(A)
+    X = 0.4 * rng.standard_normal((2, 9, n, n)) / np.sqrt(n)
+    d = 2.0 ** rng.integers(-3, 4, size=(2, 1, n))
+    # the numpy Magnus-6 path (the tiles' kernel off), with the fused passes ...
+    monkeypatch.setattr(kernels, "enabled", lambda m=None, limit=kernels.MAX_STATES: m is None)
+    assert fused.enabled(A)
+    F_on, _ = methods._magnus6(lambda s: A, grid, scale)
+    E_on = expm_batch(X, scale=d)
+    # ... and without them
+    monkeypatch.setattr(fused, "enabled", lambda X: False)
+    F_off, _ = methods._magnus6(lambda s: A, grid, scale)
+    E_off = expm_batch(X, scale=d)
+    assert np.array_equal(F_on, F_off)
+    assert np.array_equal(E_on, E_off)
+    # and right: the degree-16 Taylor polynomial with squaring, to round-off of the norm
+    assert rel_fro(E_on[1, 4], sl.expm(X[1, 4])) < 1e-13 * n

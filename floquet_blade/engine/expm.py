@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 
+from . import fused
+
 __all__ = ["expm_batch"]
 
 _DEGREE = 16
@@ -72,6 +74,10 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
             Y += tmp
         Y[..., np.arange(n), np.arange(n)] += c[4 * j]
         return Y
+
+    if fused.enabled(X):  # each block in one pass, bitwise the same as add_block
+        def add_block(Z, j):  # noqa: F811
+            return fused.taylor_block(Z, X, X2, X3, c[4 * j:4 * j + 4])
 
     Y = add_block(c[16] * X4, 3)
     Y = add_block(X4 @ Y, 2)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from . import kernels
+from . import fused, kernels
 from .expm import expm_batch
 from .periodic import step_grid
 
@@ -73,6 +73,11 @@ def _magnus6(sampler, grid, scale=None):
     A = A.reshape(A.shape[:-3] + (N, 3) + A.shape[-2:])
     if kernels.enabled(A.shape[-1]) and np.isrealobj(A):  # the same formulas, compiled
         return kernels.magnus6_factors(A, h, scale), 3 * N
+    if fused.enabled(A):  # the elementwise passes fused; bitwise the same as below
+        a1, a2, a3 = fused.moments(A, h)
+        c1 = _comm(a1, a2)
+        Z, Y = fused.commutator_inputs(a1, a2, a3, c1, _comm(a1, 2.0 * a3 + c1))
+        return expm_batch(fused.exponent(a1, a3, _comm(Z, Y)), scale), 3 * N
     A1, A2, A3 = A[..., 0, :, :], A[..., 1, :, :], A[..., 2, :, :]
     hh = h[:, None, None]
     a1 = hh * A2
