@@ -63,30 +63,39 @@ class Mode:
 
 
 def mode_name(vector: np.ndarray, s: complex, nb: int, weights: np.ndarray,
-              hub: Sequence[str] = ("x_h", "y_h")) -> tuple[str, dict]:
+              hub: Sequence[str] = ("x_h", "y_h"),
+              coordinates: Sequence[str] = ()) -> tuple[str, dict]:
     """Name of a mode from its position part ``vector`` (multiblade coordinates then the
-    hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s`` (per rev, ``Im s >= 0``)."""
-    labels = list(mbc_labels(nb)) + list(hub)
+    hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s`` (per rev, ``Im s >= 0``).
+
+    ``coordinates`` names the blades' lag coordinates of elastic blades (``("L1", "L2")``:
+    each has its own multiblade set, ``vector`` holding them one set after the other; the
+    shares are then keyed ``"L1 0"``, ``"L1 1c"``, ... and the names end with the
+    coordinate, e.g. ``"regressive lag L1"``); ``()`` for rigid blades (one set)."""
+    sets = [(f"{c} ", f" {c}") for c in coordinates] or [("", "")]
+    labels = [p + x for p, _ in sets for x in mbc_labels(nb)] + list(hub)
     e = weights * np.abs(vector[: len(labels)]) ** 2
     tot = e.sum()
     shares = dict(zip(labels, (e / tot if tot > 0 else e).tolist()))
-    groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"],
-                                "collective lag": shares["0"]}
+    groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"]}
     for a in hub[2:]:
         groups[a] = shares[a]
-    if "d" in shares:
-        groups["differential lag"] = shares["d"]
-    for n in range(1, (nb - 1) // 2 + 1):
-        groups[f"cyclic {n}"] = shares[f"{n}c"] + shares[f"{n}s"]
+    for p, suffix in sets:
+        groups["collective lag" + suffix] = shares[p + "0"]
+        if p + "d" in shares:
+            groups["differential lag" + suffix] = shares[p + "d"]
+        for n in range(1, (nb - 1) // 2 + 1):
+            groups[f"cyclic {n}{suffix}"] = shares[f"{p}{n}c"] + shares[f"{p}{n}s"]
     name = max(groups, key=groups.get)
     if name.startswith("cyclic"):
         n = int(name.split()[1])
-        i = labels.index(f"{n}c")
+        p, suffix = next((p, x) for p, x in sets if name == f"cyclic {n}{x}")
+        i = labels.index(f"{p}{n}c")
         a, b = vector[i], vector[i + 1]
-        p, m = abs(a + 1j * b), abs(a - 1j * b)   # whirl with / against the rotation
-        progressive = p >= m and s.imag > n
+        pr, m = abs(a + 1j * b), abs(a - 1j * b)   # whirl with / against the rotation
+        progressive = pr >= m and s.imag > n
         kind = "progressive" if progressive else "regressive"
-        name = f"{kind} lag" if n == 1 else f"{kind} lag (cyclic {n})"
+        name = (f"{kind} lag" if n == 1 else f"{kind} lag (cyclic {n})") + suffix
     if abs(s.imag) < 1e-9 * max(abs(s), 1e-300):
         name += " (real)"
     return name, shares
@@ -189,6 +198,8 @@ class MultibladeResult:
 
 
 def _weights(system: RotorSystem) -> np.ndarray:
+    if system.coordinates:                    # elastic blades: each coordinate's M_ii
+        return system._params.weights()
     blades = rotor_blades(system.case)
     nb = len(blades)
     I = float(np.mean([b.I_b for b in blades]))
@@ -201,7 +212,8 @@ def _weights(system: RotorSystem) -> np.ndarray:
 
 def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
     hub = system.hub_labels
-    nb, N = system.blades, system.blades + len(hub)
+    nb = system.blades
+    N = nb * max(len(system.coordinates), 1) + len(hub)
     w = _weights(system)
     Om = system.omega
     out = []
@@ -209,7 +221,7 @@ def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
         sj = complex(s[j])
         if sj.imag < -1e-12 * max(abs(sj), 1.0):
             continue
-        name, shares = mode_name(V[:N, j], sj, nb, w, hub)
+        name, shares = mode_name(V[:N, j], sj, nb, w, hub, system.coordinates)
         h = sum(shares[a] for a in hub)
         out.append(Mode(name, sj, abs(sj.imag) * Om, sj.real * Om,
                         -sj.real / abs(sj) if abs(sj) > 0 else float("nan"), h, 1.0 - h,
@@ -367,19 +379,26 @@ class ColemanDiagram:
         fig = fig or plt.figure(figsize=(7, 7))
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         names = sorted({m.name for r in self.results for m in r.modes})
+        colour = (lambda i: plt.cm.tab20(i % 20)) if len(names) > 10 else \
+            (lambda i: f"C{i % 10}")   # (elastic blades: modes per lag coordinate)
         for i, nm in enumerate(names):
             pts = [(w, m.frequency, m.decay) for w, r in zip(self.omega, self.results)
                    for m in r.modes if m.name == nm]
             if not pts:
                 continue
             a = np.array(pts)
-            ax1.plot(a[:, 0], a[:, 1], ".", ms=3, color=f"C{i % 10}", label=nm)
-            ax2.plot(a[:, 0], a[:, 2], ".", ms=3, color=f"C{i % 10}")
+            ax1.plot(a[:, 0], a[:, 1], ".", ms=3, color=colour(i), label=nm)
+            ax2.plot(a[:, 0], a[:, 2], ".", ms=3, color=colour(i))
         w = self.omega
         try:
-            b = rotor_blades(self.case.with_(**{"lag_damper.c": 0.0}) if
-                             self.case.rotor.lag_damper is not None else self.case)[0]
-            nu = np.sqrt(b.e_l * b.S_b / b.I_b + b.k_spring / (b.I_b * w ** 2))
+            if self.case.model.blade != "rigid":   # the elastic blade's first lag mode
+                from .hub import lag_frequency
+
+                nu = np.array([lag_frequency(self.case.with_(omega=float(x))) for x in w])
+            else:
+                b = rotor_blades(self.case.with_(**{"lag_damper.c": 0.0}) if
+                                 self.case.rotor.lag_damper is not None else self.case)[0]
+                nu = np.sqrt(b.e_l * b.S_b / b.I_b + b.k_spring / (b.I_b * w ** 2))
             ax1.plot(w, np.abs(1 - nu) * w, "k--", lw=0.7, label="|1 - nu_zeta| Omega")
             ax1.plot(w, (1 + nu) * w, "k:", lw=0.7, label="(1 + nu_zeta) Omega")
         except Exception:  # noqa: BLE001 - reference lines only
@@ -419,6 +438,12 @@ def coleman(case: Case, omega: Sequence[float], **kw) -> ColemanDiagram:
 # closed forms
 # ---------------------------------------------------------------------------------------
 def _params(case: Case):
+    if isinstance(case, Case) and case.model.blade != "rigid":
+        raise InputError("model.blade", case.model.blade,
+                         "'rigid': Coleman & Feingold's and Deutsch's closed forms take rigid "
+                         "lag blades (m_b, S_b, I_b); for an elastic blade's one lag mode they "
+                         "hold with I_b -> M_11, S_b -> S_1, e_l S_b Omega^2 -> K_11 "
+                         "(docs/ground-resonance.md)")
     blades = rotor_blades(case)
     b = blades[0]
     if any(x != b for x in blades):
