@@ -75,14 +75,15 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
         Y[..., np.arange(n), np.arange(n)] += c[4 * j]
         return Y
 
-    if fused.enabled(X):  # each block in one pass, bitwise the same as add_block
-        def add_block(Z, j):  # noqa: F811
-            return fused.taylor_block(Z, X, X2, X3, c[4 * j:4 * j + 4])
+    def fused_block(Z, j):
+        """:func:`add_block` in one pass (numba; bitwise the same result)."""
+        return fused.taylor_block(Z, X, X2, X3, c[4 * j:4 * j + 4])
 
-    Y = add_block(c[16] * X4, 3)
-    Y = add_block(X4 @ Y, 2)
-    Y = add_block(X4 @ Y, 1)
-    Y = add_block(X4 @ Y, 0)
+    block = fused_block if fused.enabled(X) else add_block
+    Y = block(c[16] * X4, 3)
+    Y = block(X4 @ Y, 2)
+    Y = block(X4 @ Y, 1)
+    Y = block(X4 @ Y, 0)
     smax = int(s.max()) if s.size else 0
     for j in range(smax):
         idx = np.nonzero(s > j)[0]

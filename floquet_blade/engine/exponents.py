@@ -234,14 +234,6 @@ def _dominant(js: np.ndarray, power: np.ndarray) -> np.ndarray:
     return js[np.argmin(np.where(top, rank, np.iinfo(np.int64).max), axis=-1)]
 
 
-def _smooth(m: int) -> bool:
-    """Whether ``m`` has no prime factor above 7 (a fast FFT length)."""
-    for p in (2, 3, 5, 7):
-        while m % p == 0 and m > 1:
-            m //= p
-    return m == 1
-
-
 #: sample counts with a prime factor above this get their harmonics from one matrix
 #: product per mode rather than an FFT (pocketfft's large-prime path: 67 samples of 80
 #: states' 40 modes took 7.0 ms by FFT, 5.2 ms as a product; 69 = 3 x 23 is fast either way)
