@@ -42,7 +42,8 @@ from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
 from .periodic import PeriodicSystem, _gauss, as_system, check_period, step_grid
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
-from .steps import DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each
+from .steps import (DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each,
+                    _probe_trace)
 
 __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
            "monodromy_factors"]
@@ -73,11 +74,15 @@ class FloquetResult:
     exponents_principal : ndarray (n,)
         ``log(multipliers) / T`` with the principal logarithm.
     refinement_error : float or None
-        Relative (Frobenius) change of [Q] between ``steps / 2`` and ``steps`` (or, with
-        automatic steps, the last doubling); for the returned result the error is about
-        this divided by ``2**order - 1``.
+        Relative (Frobenius) change of [Q] between the comparison run and ``steps``: with
+        a given ``steps``, the run at ``steps / 2``; with automatic steps, the run at
+        ``N / 2``, ``N / 3`` or ``N / 4`` of a first guess of ``N`` steps (fewer than 48,
+        48 to 95, 96 or more), or the previous count of a refinement. For the returned
+        result the error is about this divided by ``r**order - 1`` (``r`` the ratio of
+        the two step counts).
     error_estimate : float or None
-        Richardson estimate of the relative error of [Q] from that change.
+        Richardson estimate of the relative error of [Q] from that change, times
+        ``ESTIMATE_SAFETY = 1.5``: a bound (``docs/engine.md``).
     liouville_residual : float
         ``|ln det Q - int tr A dt|`` (a relative error of ``det Q``).
     status : int
@@ -226,6 +231,7 @@ def _opt(x):
 
 #: intervals of the composite Gauss rule for the trace integral of floquet_batch
 TRACE_INTERVALS = 8
+
 
 
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")
@@ -384,10 +390,10 @@ def floquet(
     chunks = _check_chunks(options.get("chunks", DEFAULT_CHUNKS))
     resolve = bool(options.get("resolve", True))
     schur = _check_schur(schur)
-    trace_int = system.trace_integral(t0)
     rtol_check = max(CHECK_TOL, 10 * rtol)
 
     if method == "scipy":
+        trace_int = system.trace_integral(t0)
         F, grid, nfev = _scipy_monodromy(system, t0, rtol if "rtol" in options else 1e-12,
                                          float(options.get("atol", 1e-14)),
                                          options.get("integrator", "DOP853"),
@@ -401,9 +407,17 @@ def floquet(
 
     sampler = system.sample
     nfev = 0
-    F, grid, Q, change, est, k = _integrate(sampler, T, system.n, 1, method, steps, rtol,
-                                            max_steps, refine, all_edges, t0)
+    F, grid, Q, change, est, k, probe = _integrate(sampler, T, system.n, 1, method, steps,
+                                                   rtol, max_steps, refine, all_edges, t0)
     nfev += k
+    # trace integral, independent of the method's own nodes: from the first guess's 64
+    # samples when A has no kink inside the period (as floquet_batch), else Gauss-Legendre
+    trace_int = math.nan
+    if steps is None and len(all_edges) == 1:
+        t64, ok = _probe_trace(probe, T)
+        trace_int = float(t64) if bool(ok) else math.nan
+    if math.isnan(trace_int):
+        trace_int = system.trace_integral(t0, edges=all_edges)
     change, est = _opt(change), _opt(est)
     lam, V, used = _spectrum(F, Q, schur, chunks, trace_int)
     res = _finish(system=system, method=method, period=T, t0=t0, F=F, grid=grid, Q=Q, lam=lam,
@@ -500,20 +514,14 @@ def floquet_batch(
         groups, nfev, probe = _integrate_each(sampler, T, n, method, rtol, max_steps, refine,
                                               all_edges, t0)
     else:
-        F, grid, Q, change, est, nfev = _integrate(sampler, T, n, None, method, steps, rtol,
-                                                   max_steps, refine, all_edges, t0)
+        F, grid, Q, change, est, nfev, _probe = _integrate(sampler, T, n, None, method, steps,
+                                                           rtol, max_steps, refine, all_edges, t0)
         groups = [(np.arange(Q.shape[0]), F, grid, Q, change, est)]
     P = sum(g[0].size for g in groups)
     # trace integral, independent of the method's own quadrature
     trace_all = np.full(P, np.nan)
     if steps is None and len(all_edges) == 1:
-        # no kink inside the period: the trapezoid rule on the probe's 64 even samples is
-        # exact for the harmonics of tr A below 64; kept for a system when the rule on
-        # every other sample (32) agrees with it to 1e-13 of the integral's scale
-        tr = np.trace(probe, axis1=-2, axis2=-1).real               # (P, 64)
-        t64 = T * np.mean(tr, axis=-1)
-        t32 = T * np.mean(tr[:, ::2], axis=-1)
-        ok = np.abs(t64 - t32) <= 1e-13 * T * np.max(np.abs(tr), axis=-1) + 1e-300
+        t64, ok = _probe_trace(probe, T)
         trace_all[ok] = t64[ok]
     if np.isnan(trace_all).any():
         # 8-point Gauss-Legendre on TRACE_INTERVALS intervals split at the edges (exact to
