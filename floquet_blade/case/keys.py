@@ -1,7 +1,8 @@
 """Case parameters by name: which table owns a key, modified copies, values.
 
 The flat (``"mu"``), dotted (``"aero.kappa"``), nested (``"lag_damper.c"`` =
-``"rotor.lag_damper.c"``) and per-blade (``"blades.4.lag_damper.c"``) names of
+``"rotor.lag_damper.c"``) and per-blade (``"blades.4.lag_damper.c"``, ``"blades.3.EI_lag"``,
+``"blades.3.mass_scale"``) names of
 :meth:`Case.with_ <floquet_blade.case.data.Case.with_>` and :meth:`Case.get`.
 """
 
@@ -13,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import CaseError
-from .rotor_tables import BladeOverride
+from .rotor_tables import BladeOverride, blade_tables, override_kind
 
 __all__ = ["owner", "with_changes", "get_value"]
 
@@ -31,10 +32,11 @@ def owner(key: str) -> tuple[str | None, str]:
         table, name = key.split(".", 1)
         if table == "blades":          # blades.K.key: a per-blade change
             k, _, rest = name.partition(".")
-            if not k.isdigit() or not rest:
+            if not k.isdigit() or int(k) < 1 or not rest:
                 raise CaseError(key, None, "blades.K.<key> with K a blade number, e.g. "
-                                "'blades.4.lag_damper.c'")
-            BladeOverride(int(k), ((rest, 0.0 if rest in ("m_b", "S_b", "I_b") else None),))
+                                "'blades.4.lag_damper.c', 'blades.3.EI_lag', "
+                                "'blades.3.mass_scale'")
+            override_kind(int(k), rest)
             return table, name
         nested = {n: t for t, n in _NESTED}
         parts = key.split(".")
@@ -136,10 +138,21 @@ def get_value(self, key: str) -> Any:
     table, name = owner(key)
     if table == "blades":
         k, _, rest = name.partition(".")
-        if rest.startswith("lag_damper."):
+        kind = override_kind(int(k), rest)
+        if kind == "damper":
             d = self.blade_damper(int(k))
             return None if d is None else getattr(d, rest.split(".", 1)[1])
-        return self.rigid_blade(int(k))[("m_b", "S_b", "I_b").index(rest)]
+        if int(k) > self.rotor.blades:
+            raise CaseError(key, None, f"no blade {k}: this rotor has rotor.blades = "
+                            f"{self.rotor.blades}")
+        if kind == "scale":
+            o = self.override(int(k))
+            return 1.0 if o is None else o.get(rest, 1.0)
+        if kind == "rigid":
+            return self.rigid_blade(int(k))[("m_b", "S_b", "I_b").index(rest)]
+        # the value in effect on blade k (after its mass_scale)
+        rotor, blade = blade_tables(self, int(k))
+        return getattr(blade if kind == "blade" else rotor, rest)
     obj = self if table is None else getattr(self, table)
     for part in name.split("."):
         obj = None if obj is None else getattr(obj, part)

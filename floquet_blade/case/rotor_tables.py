@@ -23,7 +23,9 @@ import numpy as np
 from ..errors import CaseError
 
 __all__ = ["LagDamper", "Hub", "BladeOverride", "DAMPER_MODELS", "LOSS_FACTOR_MAX",
-           "check_overrides", "blade_damper", "rigid_properties", "check_blade_model"]
+           "OVERRIDE_BLADE_KEYS", "OVERRIDE_ROTOR_KEYS", "override_kind", "check_overrides",
+           "blade_damper", "blade_tables", "blade_case", "rigid_properties",
+           "check_blade_model"]
 
 #: the lag damper models (``rotor.lag_damper.model``)
 DAMPER_MODELS = ("none", "viscous", "hydraulic", "elastomeric")
@@ -262,8 +264,79 @@ class Hub:
         return self.m_x == self.m_y and self.k_x == self.k_y and self.c_x == self.c_y
 
 
-#: keys a ``[blades.K]`` table may change: the blade's mass properties and its damper
+#: keys a ``[blades.K]`` table may change on a rigid blade (with ``mass_scale`` and
+#: ``lag_damper.<key>``): its mass properties about the lag hinge
 OVERRIDE_BLADE_KEYS = ("m_b", "S_b", "I_b")
+#: ``[rotor]`` keys of one blade that ``[blades.K]`` may change on an elastic blade (its tip
+#: mass and its lag hinge); with them any key of ``[blade]``
+OVERRIDE_ROTOR_KEYS = ("tip_mass", "lag_spring", "lag_hinge_offset")
+#: the factor on every mass of one blade (``[blades.K] mass_scale = 1.05``: 5 % heavier)
+MASS_SCALE = "mass_scale"
+#: the masses ``mass_scale`` multiplies: ``[blade]`` keys, then ``[rotor]`` keys
+SCALED_BLADE_KEYS = ("mass", "I_theta", "I_flap", "point_mass", "m_b", "S_b", "I_b")
+SCALED_ROTOR_KEYS = ("tip_mass", "tip_inertia")
+
+
+def _blade_fields() -> tuple[str, ...]:
+    from dataclasses import fields
+
+    from .data import BladeProperties
+
+    return tuple(f.name for f in fields(BladeProperties))
+
+
+def override_kind(index: int, key: str, value: Any = None) -> str:
+    """What a ``[blades.K]`` key changes: ``"damper"`` (``lag_damper.<key>``), ``"rigid"``
+    (``m_b``, ``S_b``, ``I_b``), ``"scale"`` (``mass_scale``), ``"blade"`` (a ``[blade]``
+    key) or ``"rotor"`` (:data:`OVERRIDE_ROTOR_KEYS`); a :class:`CaseError` naming
+    ``blades.K.key`` for any other.
+
+    Examples
+    --------
+    >>> override_kind(3, "EI_lag"), override_kind(3, "lag_damper.c"), override_kind(2, "tip_mass")
+    ('blade', 'damper', 'rotor')
+    """
+    from dataclasses import fields
+
+    where = f"blades.{index}.{key}"
+    head, _, rest = key.partition(".")
+    if head == "lag_damper":
+        damper_keys = {f.name for f in fields(LagDamper)}
+        if rest not in damper_keys:
+            raise CaseError(where, value, f"a key of [rotor.lag_damper]: "
+                            f"{', '.join(sorted(damper_keys))}")
+        return "damper"
+    if key in OVERRIDE_BLADE_KEYS:
+        return "rigid"
+    if key == MASS_SCALE:
+        return "scale"
+    blade_keys = _blade_fields()
+    if key in blade_keys:
+        return "blade"
+    if key in OVERRIDE_ROTOR_KEYS:
+        return "rotor"
+    from .data import Rotor
+
+    allowed = ("a per-blade key: lag_damper.<key>, mass_scale, a key of [blade] (elastic "
+               f"blades; rigid ones take {', '.join(OVERRIDE_BLADE_KEYS)}) or one of "
+               f"{', '.join(OVERRIDE_ROTOR_KEYS)}")
+    if key in {f.name for f in fields(Rotor)}:
+        raise CaseError(where, value, f"[rotor] {key} is not changed per blade (the rotor's "
+                        "geometry and speed are every blade's; the flap and pitch root keys "
+                        "do not enter the in-plane rotor); " + allowed)
+    import difflib
+
+    best = difflib.get_close_matches(key, blade_keys + OVERRIDE_ROTOR_KEYS + OVERRIDE_BLADE_KEYS
+                                     + (MASS_SCALE, "lag_damper.c"), n=1)
+    hint = f"; did you mean blades.{index}.{best[0]}?" if best else ""
+    raise CaseError(where, value, allowed + hint)
+
+
+def _plain_value(value: Any) -> Any:
+    """A table given as a list or array is kept as a tuple (cases are hashable)."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return tuple(np.asarray(value, dtype=object).ravel().tolist())
+    return value
 
 
 @dataclass(frozen=True)
@@ -271,13 +344,18 @@ class BladeOverride:
     """Changes for blade ``index`` (1 .. Nb): ``[blades.K]`` of a case file.
 
     ``changes`` is a tuple of ``(key, value)``: ``"lag_damper.<key>"`` (any key of
-    :class:`LagDamper`, merged onto ``rotor.lag_damper``) or a blade key (``m_b``, ``S_b``,
-    ``I_b``).
+    :class:`LagDamper`, merged onto ``rotor.lag_damper``), ``"mass_scale"`` (every mass of
+    the blade times this factor), a rigid blade's ``m_b``, ``S_b``, ``I_b``, and, for an
+    elastic blade, any key of ``[blade]`` (``EI_lag``, ``mass``, ...) and the ``[rotor]``
+    keys ``tip_mass``, ``lag_spring``, ``lag_hinge_offset`` (:func:`blade_tables`).
+    Key names and numbers are checked here; tables against the case (:func:`check_overrides`).
 
     Examples
     --------
     >>> BladeOverride(4, (("lag_damper.c", 0.0),)).get("lag_damper.c")
     0.0
+    >>> BladeOverride(3, (("EI_lag", 7.0e5), ("mass_scale", 1.05))).get("mass_scale")
+    1.05
     """
 
     index: int
@@ -287,22 +365,14 @@ class BladeOverride:
         if isinstance(self.index, bool) or not isinstance(self.index, (int, np.integer)) \
                 or self.index < 1:
             raise CaseError(f"blades.{self.index}", self.index, "a blade number 1 .. rotor.blades")
-        from dataclasses import fields
-
-        damper_keys = {f.name for f in fields(LagDamper)}
         out = []
         for key, value in self.changes:
             where = f"blades.{self.index}.{key}"
-            head, _, rest = key.partition(".")
-            if head == "lag_damper":
-                if rest not in damper_keys:
-                    raise CaseError(where, value, f"a key of [rotor.lag_damper]: "
-                                    f"{', '.join(sorted(damper_keys))}")
-            elif key in OVERRIDE_BLADE_KEYS:
+            kind = override_kind(self.index, key, value)
+            if kind in ("rigid", "scale"):
                 value = _num(where, value, positive=True)
-            else:
-                raise CaseError(where, value, "a per-blade key: lag_damper.<key> or one of "
-                                f"{', '.join(OVERRIDE_BLADE_KEYS)}")
+            elif kind in ("blade", "rotor"):
+                value = _plain_value(value)
             out.append((key, value))
         object.__setattr__(self, "changes", tuple(out))
 
@@ -315,6 +385,12 @@ class BladeOverride:
     def damper_changes(self) -> dict[str, Any]:
         return {k.split(".", 1)[1]: v for k, v in self.changes if k.startswith("lag_damper.")}
 
+    def structure_changes(self) -> tuple[str, ...]:
+        """The keys that change the blade's structure (``[blade]``, ``[rotor]`` keys and
+        ``mass_scale``), in order."""
+        return tuple(k for k, _ in self.changes
+                     if override_kind(self.index, k) in ("blade", "rotor", "scale"))
+
     def with_(self, key: str, value: Any) -> "BladeOverride":
         ch = [(k, v) for k, v in self.changes if k != key] + [(key, value)]
         return BladeOverride(self.index, tuple(ch))
@@ -322,7 +398,9 @@ class BladeOverride:
 
 # -- a case's blades (the methods of Case call these) ------------------------------------
 def check_overrides(self) -> tuple:
-    """The case's ``[blades.K]`` overrides, sorted and checked against ``rotor.blades``."""
+    """The case's ``[blades.K]`` overrides, sorted and checked against ``rotor.blades``, the
+    blade model (a rigid blade takes its mass properties, an elastic one its ``[blade]``
+    and tip and hinge keys) and, for each structural change, the blade it makes."""
     nb = self.rotor.blades
     seen = set()
     blades = self.blades
@@ -330,6 +408,7 @@ def check_overrides(self) -> tuple:
         blades = tuple(BladeOverride(int(k), tuple(v.items()) if isinstance(v, Mapping)
                                      else tuple(v)) for k, v in blades.items())
     blades = tuple(sorted(blades, key=lambda o: o.index))
+    rigid = getattr(self.model, "blade", "elastic") == "rigid"
     for o in blades:
         if not isinstance(o, BladeOverride):
             raise CaseError("blades", o, "per-blade overrides [blades.K]")
@@ -339,7 +418,104 @@ def check_overrides(self) -> tuple:
                             f"(blades 1 .. {nb})" if o.index > nb else "given twice")
         seen.add(o.index)
         blade_damper(self, o.index, blades)  # validates the merged damper
+        structural = o.structure_changes()
+        if rigid:
+            bad = [k for k in structural if k != MASS_SCALE]
+            if bad:
+                raise CaseError(f"blades.{o.index}.{bad[0]}", o.get(bad[0]),
+                                "a rigid blade (model.blade = 'rigid') changes per blade "
+                                f"{', '.join(OVERRIDE_BLADE_KEYS)}, mass_scale and "
+                                "lag_damper.<key>; [blade] keys and "
+                                f"{', '.join(OVERRIDE_ROTOR_KEYS)} apply per blade to elastic "
+                                "blades")
+        elif structural:
+            _check_blade_structure(self, o)
     return blades
+
+
+def blade_tables(self, k: int, override: "BladeOverride | None" = None):
+    """Blade ``k``'s ``(Rotor, BladeProperties)``: the case's ``[rotor]`` and ``[blade]``
+    tables with the blade's ``[blades.k]`` keys, then every mass times its ``mass_scale``
+    (``mass``, ``I_theta``, ``I_flap``, ``point_mass``, ``m_b, S_b, I_b``, ``tip_mass``,
+    ``tip_inertia``). The tables themselves when the blade has no structural change.
+
+    Examples
+    --------
+    >>> import floquet_blade as fb
+    >>> case = fb.load_case("hammond1974_elastic").with_(**{"blades.3.mass_scale": 1.05})
+    >>> rotor, blade = blade_tables(case, 3)
+    >>> [round(m, 4) for m in blade.mass], blade_tables(case, 1)[1] is case.blade
+    ([7.1802, 24.1486, 14.5077], True)
+    """
+    o = self.override(k) if override is None else override
+    ro, bl = self.rotor, self.blade
+    if o is None or not o.structure_changes():
+        return ro, bl
+    bch = {key: v for key, v in o.changes if override_kind(k, key) == "blade"}
+    rch = {key: v for key, v in o.changes if override_kind(k, key) == "rotor"}
+    ro = replace(ro, **rch) if rch else ro
+    bl = replace(bl, **bch) if bch else bl
+    s = o.get(MASS_SCALE)
+    if s is not None:
+        def times(obj, names):
+            return {n: (float(v) * s if np.ndim(v) == 0 else tuple(float(x) * s for x in v))
+                    for n in names if (v := getattr(obj, n)) is not None}
+
+        ro = replace(ro, **times(ro, SCALED_ROTOR_KEYS))
+        bl = replace(bl, **times(bl, SCALED_BLADE_KEYS))
+    return ro, bl
+
+
+def blade_case(self, k: int):
+    """Blade ``k`` alone as a case: its tables (:func:`blade_tables`), its lag damper as
+    ``rotor.lag_damper`` and no ``[blades.K]`` overrides; ``fb.modes(blade_case(case, 3))``
+    gives blade 3's isolated frequencies.
+
+    Examples
+    --------
+    >>> import floquet_blade as fb
+    >>> case = fb.load_case("hammond1974_elastic").with_(**{"blades.2.EI_lag": 7.0e5,
+    ...                                                      "blades.2.lag_damper.c": 0.0})
+    >>> one = blade_case(case, 2)
+    >>> one.blade.EI_lag, one.rotor.lag_damper.c, one.blades
+    (700000.0, 0.0, ())
+    """
+    from dataclasses import replace as rep
+
+    if not 1 <= k <= self.rotor.blades:
+        raise CaseError("blade", k, f"a blade number 1 .. {self.rotor.blades}")
+    ro, bl = blade_tables(self, k)
+    ro = rep(ro, lag_damper=blade_damper(self, k))
+    return rep(self, rotor=ro, blade=bl, blades=())
+
+
+def _check_blade_structure(self, o: "BladeOverride") -> None:
+    """Blade ``o.index`` with its structural changes is a valid blade: else a
+    :class:`CaseError` naming ``blades.K.<key>``."""
+    import re
+    from dataclasses import replace as rep
+
+    k = o.index
+    keys = o.structure_changes()
+    scale = o.get(MASS_SCALE) is not None
+    try:
+        ro, bl = blade_tables(self, k, o)
+        rep(self, rotor=ro, blade=bl, blades=())
+    except CaseError as e:
+        table, _, name = e.field.partition(".")
+        bare = re.sub(r"\[\d+\]$", "", name)
+        scaled = SCALED_BLADE_KEYS if table == "blade" else SCALED_ROTOR_KEYS
+        if table in ("blade", "rotor") and bare in keys:
+            raise CaseError(f"blades.{k}.{name}", e.value, e.allowed) from None
+        if table in ("blade", "rotor") and scale and bare in scaled and bare not in keys:
+            raise CaseError(f"blades.{k}.{MASS_SCALE}", o.get(MASS_SCALE),
+                            f"makes blade {k}'s {e.field} = {e.value!r}: {e.allowed}") from None
+        try:                                   # the case's own tables at fault?
+            rep(self, blades=())
+        except CaseError:
+            raise e from None
+        raise CaseError(f"blades.{k}.{keys[0]}", o.get(keys[0]),
+                        f"makes blade {k}'s {e.field} = {e.value!r}: {e.allowed}") from None
 
 
 def blade_damper(self, k: int, blades=None) -> LagDamper | None:
@@ -358,7 +534,8 @@ def blade_damper(self, k: int, blades=None) -> LagDamper | None:
 
 def rigid_properties(self, k: int | None = None) -> tuple[float, float, float]:
     """``(m_b, S_b, I_b)`` of a rigid blade about its lag hinge (blade ``k`` with its
-    ``[blades.k]`` changes); integrated from the ``mass`` table when not given.
+    ``[blades.k]`` changes: its own ``m_b, S_b, I_b``, then times its ``mass_scale``);
+    integrated from the ``mass`` table when not given.
 
     The lag hinge is ``rotor.lag_hinge_offset`` when the case has one, else
     ``rotor.hinge_offset``; ``S_b = int m (r - e) dr``, ``I_b = int m (r - e)^2 dr``.
@@ -385,8 +562,10 @@ def rigid_properties(self, k: int | None = None) -> tuple[float, float, float]:
     o = self.override(k) if k is not None else None
     if o is not None:
         vals = [o.get(n, v) for n, v in zip(("m_b", "S_b", "I_b"), vals)]
+        s = o.get(MASS_SCALE)
+        if s is not None:                      # all three are linear in the mass
+            vals = [v * s for v in vals]
     return tuple(float(v) for v in vals)
-
 
 
 def check_blade_model(self, elastic_keys) -> str:

@@ -43,6 +43,7 @@ from typing import Sequence
 import numpy as np
 
 from ..case.data import Case
+from ..case.rotor_tables import OVERRIDE_BLADE_KEYS, blade_tables
 from ..errors import CaseError
 from .dampers import damper
 from .multiblade import StateLayout
@@ -113,7 +114,8 @@ def _blade_mass(case: Case) -> float:
 
 def check_elastic(case: Case) -> None:
     """What an elastic blade on the hub needs: lag coordinates, and per-blade changes of
-    the damper only."""
+    its structure (``[blade]`` keys, tip mass, lag hinge, ``mass_scale``) or damper, not a
+    rigid blade's ``m_b, S_b, I_b``."""
     if case.model.lag_modes < 1:
         raise CaseError("model.lag_modes", case.model.lag_modes,
                         "an integer >= 1: an elastic blade on the hub enters through its "
@@ -121,15 +123,19 @@ def check_elastic(case: Case) -> None:
                         "model.blade = 'rigid' with m_b, S_b, I_b")
     for o in case.blades:
         for key, value in o.changes:
-            if not key.startswith("lag_damper."):
+            if key in OVERRIDE_BLADE_KEYS:
                 raise CaseError(f"blades.{o.index}.{key}", value,
-                                "a lag_damper.<key> change: an elastic blade's structure is "
-                                "the case's [blade] table for every blade (per-blade m_b, "
-                                "S_b, I_b apply to rigid blades)")
+                                "a rigid blade's mass property (model.blade = 'rigid'); an "
+                                "elastic blade's come from its mass table: change "
+                                f"blades.{o.index}.mass (a table over blade.r or a scalar), "
+                                f"blades.{o.index}.mass_scale (every mass times a factor), "
+                                f"tip_mass or point_mass")
 
 
 def elastic_blades(case: Case) -> list[ElasticBlade]:
-    """The ``Nb`` elastic blades of a case (blade 1 first), from its generalized structure.
+    """The ``Nb`` elastic blades of a case (blade 1 first), each from the generalized
+    structure of its own tables (``[blades.K]`` changes:
+    :func:`~floquet_blade.case.rotor_tables.blade_tables`).
 
     Examples
     --------
@@ -137,20 +143,35 @@ def elastic_blades(case: Case) -> list[ElasticBlade]:
     >>> b = elastic_blades(fb.load_case("hammond1974_elastic"))
     >>> len(b), b[0].labels, round(b[0].m_blade, 3)
     (4, ('L1', 'L2'), 94.9)
+    >>> b = elastic_blades(fb.load_case("hammond1974_elastic").with_(**{"blades.4.mass_scale": 1.05}))
+    >>> round(b[3].m_blade / b[0].m_blade, 12), b[3] == b[0], b[2] == b[0]
+    (1.05, False, True)
     """
     check_elastic(case)
-    # the structure does not depend on the damper: cached without it (a map over damper
-    # coefficients builds it once per rotor speed)
-    rotor = dataclasses.replace(case.rotor, lag_damper=None)
-    M, C, K, S, dg, labels, mb = _lag_structure(
-        (rotor, case.blade, case.model, case.flight),
-        lambda: dataclasses.replace(case, rotor=rotor, blades=()))
     out = []
+    last = None
     for k in range(1, case.rotor.blades + 1):
+        ro, bl = blade_tables(case, k)
+        if last is None or last[0] is not ro or last[1] is not bl:
+            # the structure does not depend on the damper: cached without it (a map over
+            # damper coefficients builds it once per rotor speed), one per distinct blade
+            rotor = dataclasses.replace(ro, lag_damper=None)
+            data = _lag_structure((rotor, bl, case.model, case.flight),
+                                  lambda: dataclasses.replace(case, rotor=rotor, blade=bl,
+                                                              blades=()))
+            last = (ro, bl, data)
+        M, C, K, S, dg, labels, mb = last[2]
+        if out and labels != out[0].labels:
+            o = case.override(k) or case.override(1)
+            raise CaseError(f"blades.{o.index}", dict(o.changes),
+                            f"blade {k}'s lag coordinates {labels} differ from blade 1's "
+                            f"{out[0].labels}: the blades of a rotor share model.lag_modes "
+                            "(a change that leaves a blade without in-plane modes?)")
         d = damper(case, k)
         kd, cd, br = (0.0, 0.0, ()) if d is None else (d.k + d.k_inf, d.c, tuple(d.branches))
         if not np.any(dg) and (kd or cd or br):
-            key = "rotor.lag_damper" if case.override(k) is None else f"blades.{k}.lag_damper"
+            key = "rotor.lag_damper" if not case.override(k) or not \
+                case.override(k).damper_changes() else f"blades.{k}.lag_damper"
             raise CaseError(key, case.blade_damper(k),
                             "no lag damper with rotor.root = 'cantilever': the clamped root "
                             "has no lag hinge angle for it to act on (set its coefficients "
