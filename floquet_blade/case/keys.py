@@ -76,7 +76,12 @@ def with_changes(self, changes: dict[str, Any]):
     _TABLES, _NESTED = _tables()
     per_table: dict[str | None, dict[str, Any]] = {}
     for key, value in changes.items():
-        table, name = owner(key)
+        try:
+            table, name = owner(key)
+        except CaseError as e:              # say the value given with the unknown key
+            if e.value is not None or value is None:
+                raise
+            raise CaseError(e.field, value, e.allowed) from None
         per_table.setdefault(table, {})[name] = value
     top = per_table.pop(None, {})
     blades = self.blades
