@@ -273,3 +273,23 @@ def test_rigid_blade_overrides_unchanged():
     assert case.rigid_blade(4) == (100.0, 289.1, 1084.7)
     assert case.get("blades.2.I_b") == 1200.0 and case.get("blades.1.I_b") == 1084.7
     assert not fb.build_rotor(case).isotropic
+
+
+def test_implausible_per_blade_values_are_warned_with_the_blade_key(tmp_path):
+    # a per cent for a factor, and a blade's mass table in g/m: warnings naming blades.K.key
+    from floquet_blade.case import plausibility
+    from floquet_blade.errors import PlausibilityWarning
+
+    f = plausibility.findings(HE.with_(**{"blades.3.mass_scale": 105.0}))
+    assert [x.key for x in f] == ["blades.3.mass_scale"] and "per cent" in f[0].hint
+    heavy = tuple(1e3 * m for m in HE.blade.mass)
+    f = plausibility.findings(HE.with_(**{"blades.2.mass": heavy}))
+    assert [x.key for x in f] == ["blades.2.mass"] and "g/m" in f[0].hint
+    assert plausibility.findings(HE.with_(**MISTUNED)) == []
+    text = open(HE.source).read() + "\n[blades.4]\nmass_scale = 105\n"
+    p = tmp_path / "pc.toml"
+    p.write_text(text)
+    with pytest.warns(PlausibilityWarning, match="blades.4.mass_scale = 105"):
+        fb.load_case(p)
+    with pytest.warns(PlausibilityWarning, match="1 of 3 values of the axis blades.4.mass_scale"):
+        assert plausibility.check_axis(HE, "blades.4.mass_scale", [1.0, 1.05, 105.0]) == [105.0]

@@ -236,7 +236,7 @@ def _range_text(lo: float, hi: float, unit: str = "") -> str:
     return f"{lo:g} to {hi:g}" + (f" {unit}" if unit and not unit.startswith("(") else "")
 
 
-def findings(case, points: int = 32) -> list[Finding]:
+def findings(case, points: int = 32, blades: bool = True) -> list[Finding]:
     """Every implausible value of ``case`` (see the module docstring); ``[]`` if none.
 
     Parameters
@@ -244,6 +244,9 @@ def findings(case, points: int = 32) -> list[Finding]:
     case : Case
     points : int
         Quadrature points of the span integrals (the mean properties and ``I_b``).
+    blades : bool
+        Also the values of each blade's ``[blades.K]`` structural changes (named
+        ``blades.K.<key>``; ``mass_scale`` 0.5 to 2).
 
     Returns
     -------
@@ -274,6 +277,8 @@ def findings(case, points: int = 32) -> list[Finding]:
                                hint or _hint(v, rng.lo, rng.hi, rng.unit, rng.mistakes,
                                              rng.slack), fatal=fatal))
             break
+    if blades and case.blades:
+        out += _blade_findings(case, points)
     if not _elastic(case):  # a rigid blade (m_b, S_b, I_b) or a structural case: no groups
         return out
     flagged = {f.key for f in out}
@@ -294,6 +299,39 @@ def findings(case, points: int = 32) -> list[Finding]:
         out.append(Finding(key, value, quantity.format(g=g), _range_text(lo, hi),
                            hint or (f"a unit mistake in {key} ({unit})" if unit else ""),
                            fatal=fatal))
+    return out
+
+
+#: plausible ``[blades.K] mass_scale``: a mistuned blade differs by per cent, not factors
+MASS_SCALE_RANGE = (0.5, 2.0)
+
+
+def _blade_findings(case, points: int) -> list[Finding]:
+    """Findings of the ``[blades.K]`` structural changes: each ``mass_scale``, and what a
+    blade's own keys give its tables (the findings of its case that name those keys, as
+    ``blades.K.<key>``)."""
+    import re
+    from dataclasses import replace
+
+    from .rotor_tables import MASS_SCALE, blade_case
+
+    out = []
+    lo, hi = MASS_SCALE_RANGE
+    for o in case.blades:
+        k, keys = o.index, o.structure_changes()
+        s = o.get(MASS_SCALE)
+        if s is not None and not lo <= s <= hi:
+            out.append(Finding(f"blades.{k}.{MASS_SCALE}", s,
+                               "mass_scale (the factor on the blade's masses)",
+                               _range_text(lo, hi), _hint(s, lo, hi, "(factor)",
+                                                          ((100.0, "per cent, not a factor"),))))
+        own = [x for x in keys if x != MASS_SCALE]
+        if not own or getattr(case.model, "blade", "elastic") == "rigid":
+            continue
+        for f in findings(blade_case(case, k), points, blades=False):
+            table, _, name = f.key.partition(".")
+            if table in ("blade", "rotor") and re.sub(r"\[\d+\]$", "", name) in own:
+                out.append(replace(f, key=f"blades.{k}.{name}"))
     return out
 
 
@@ -432,7 +470,9 @@ def check_axis(case, name: str, values, *, stacklevel: int = 2) -> list[float]:
 def check_meaningful(case) -> None:
     """Raise :class:`CaseError` for a value that makes every result meaningless (cheap:
     run on every :class:`~floquet_blade.case.data.Case` built)."""
-    for f in findings(case, points=4):  # the fatal bounds have a factor 1e12 to spare
+    # the fatal bounds have a factor 1e12 to spare; each changed blade's case is checked
+    # when it is made (rotor_tables.check_overrides)
+    for f in findings(case, points=4, blades=False):
         if f.fatal:
             raise CaseError(f.key, f.value, f.message.split(": ", 1)[1], source=case.source)
 
