@@ -53,9 +53,10 @@ def _fresh_blades(case):
 @pytest.mark.parametrize("change", [
     {"EI_lag": (1.2e6, 8.0e5, 4.0e5)},
     {"mass_scale": 1.05},
+    {"mass": 15.0, "EI_lag": 7.0e5},                  # a scalar for a table
     {"tip_mass": 6.0, "lag_spring": 4.0e4, "lag_hinge_offset": 0.7,
      "point_mass_r": (3.0,), "point_mass": (4.0,)},
-], ids=["stiffer", "heavier", "tip-and-hinge"])
+], ids=["stiffer", "heavier", "uniform", "tip-and-hinge"])
 def test_one_change_on_every_blade_is_the_tuned_rotor_with_it(change):
     over = {f"blades.{k}.{key}": v for k in range(1, 5) for key, v in change.items()}
     mistuned = FULL.with_(**over)
