@@ -19,7 +19,9 @@ for time derivatives (``docs/ground-resonance.md``, "Elastic blades")::
 
 with ``M_d,k = c_k zeta_k' + k_k zeta_k + sum_j k_j (zeta_k - a_jk)``, ``zeta_k = dg . q_k``,
 ``c_j a_jk' = k_j (zeta_k - a_jk)`` and ``m_bl = int m dr + M_tip + sum_p m_p`` the blade's
-mass. One mode whose shape is the rigid rotation ``g = r - e_l`` (``dg = 1``) gives
+mass. A mistuned rotor (``[blades.K]`` structural keys) gives each blade its own
+``M, C, K, S, dg, m_bl`` (one generalized structure per distinct blade) and the hub
+``m_x + sum_k m_bl,k``. One mode whose shape is the rigid rotation ``g = r - e_l`` (``dg = 1``) gives
 ``M = I_b``, ``S = S_b``, ``K = Omega^2 e_l S_b + k_zeta``: the rigid-blade equations of
 :mod:`floquet_blade.rotor.hub` exactly (tested). Only the lag-kind coordinates are used: at
 zero coning and pitch flap and torsion do not couple to the in-plane motion.
