@@ -31,6 +31,22 @@ REFINE_TARGET = 0.6
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
 
+#: the automatic comparison run of a first guess of ``N`` steps takes ``N // r`` steps,
+#: ``r = 2``, or ``r = 3`` from ``THIRD_FROM`` steps and ``r = 4`` from ``QUARTER_FROM`` on:
+#: its cost falls from 1/2 to 1/3 or 1/4 of the run it checks while it keeps 16 steps or
+#: more, where the error of the benchmark's classes, a blade and a rotor already falls as
+#: ``h^order`` (``docs/engine.md``: error over the plain estimate 0.5-1.08 for r = 3 and 4)
+THIRD_FROM = 48
+QUARTER_FROM = 96
+
+
+def _coarse(N):
+    """Steps of the comparison run of a first guess ``N`` (automatic steps)."""
+    N = np.asarray(N)
+    out = np.where(N >= QUARTER_FROM, N // 4, np.where(N >= THIRD_FROM, N // 3, N // 2))
+    return int(out) if out.ndim == 0 else out
+
+
 def _matrix_change(Q: np.ndarray, Qc: np.ndarray) -> np.ndarray:
     """``||Q - Qc||_F / ||Q||_F`` over the last two axes: the refinement measure.
 
@@ -226,7 +242,7 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0):
     else:
         Qprev = np.empty((P, n, n), dtype=probe.dtype)
         steps_prev = np.zeros(P, dtype=int)
-        for _c, sel, _F, grid, Q in run(everyone, N // 2, False):
+        for _c, sel, _F, grid, Q in run(everyone, _coarse(N), False):
             Qprev[sel] = Q
             steps_prev[sel] = grid.size - 1
         todo, counts = everyone, N
@@ -276,6 +292,22 @@ def probe_times_auto(T: float, t0: float) -> np.ndarray:
     return t0 + T * np.arange(64) / 64
 
 
+def _probe_trace(probe: np.ndarray, period: float):
+    """``int tr A`` from the 64 even samples the automatic first guess takes
+    (``probe (..., 64, n, n)``), and whether to trust it, per system.
+
+    With no kink inside the period the trapezoid rule on 64 even samples is exact for the
+    harmonics of ``tr A`` below 64; it is kept for a system when the rule on every other
+    sample (32) agrees with it to 1e-13 of the integral's scale (a jump at the seam, or
+    harmonics up to 32 and beyond, fail that and go to the Gauss rule).
+    """
+    tr = np.trace(probe, axis1=-2, axis2=-1).real               # (..., 64)
+    t64 = period * np.mean(tr, axis=-1)
+    t32 = period * np.mean(tr[..., ::2], axis=-1)
+    ok = np.abs(t64 - t32) <= 1e-13 * period * np.max(np.abs(tr), axis=-1) + 1e-300
+    return t64, ok
+
+
 @np.errstate(over="ignore", invalid="ignore")
 def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
                   fixed: bool, refine: bool):
@@ -283,7 +315,8 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
 
     ``compute(N) -> (F, grid, Q, nfev)`` (``Q`` may carry leading batch axes). With
     ``fixed``, ``N1`` is the caller's step count and the check is the change from ``N1 // 2``.
-    Otherwise ``N1`` is a first guess: the change between ``N1 // 2`` and ``N1`` gives the
+    Otherwise ``N1`` is a first guess: the change between ``_coarse(N1)`` (``N1 // 2``, or
+    ``N1 // 3`` from ``THIRD_FROM`` steps on) and ``N1`` gives the
     Richardson estimate ``change / (r**order - 1)`` of the error at ``N1`` (``r`` the ratio of
     step counts); when it exceeds ``rtol`` the step count needed is predicted from it
     (at least ``2**(1/order)`` times more) and the comparison repeated, until the estimate meets ``rtol``
@@ -303,7 +336,7 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
         est = np.maximum(ESTIMATE_SAFETY * change * r ** order / max(r ** order - 1.0, 1e-12),
                          EPS * N1)
         return F, grid, Q, change, est, k + kf
-    _F, gc, Qc, nfev = compute(N1 // 2)
+    _F, gc, Qc, nfev = compute(N1 // 2 if fixed else _coarse(N1))
     steps_c = gc.size - 1
     N = N1
     while True:
@@ -329,7 +362,8 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
     """A fixed-step method at the given or an automatic step count, with its check.
 
     ``batch`` is the number of systems sampled together (None: read it from the samples).
-    Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`).
+    Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`) and the
+    samples of ``A`` the first guess took (64 even ones with automatic steps, else 16).
     """
     meth = METHODS[method]
     nfev = 0
@@ -356,5 +390,5 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
 
     F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
                                                fixed=steps is not None, refine=refine)
-    return F, grid, Q, change, est, nfev + k
+    return F, grid, Q, change, est, nfev + k, probe
 
