@@ -286,7 +286,13 @@ def _independent_A(case, psi):
      "blades.3.lag_damper.c": (400.0, 200.0)},
 ], ids=["viscous", "elastomer"])
 def test_one_damper_inoperative_is_anisotropic_and_obeys_liouville(changes):
-    case = FULL.with_(**changes)
+    check_anisotropic_rotor(FULL.with_(**changes))
+
+
+def check_anisotropic_rotor(case):
+    """An anisotropic rotor's A(psi) equals the independent full-mass-matrix assembly, its
+    Floquet exponents obey Liouville's formula and its multiblade system is Floquet over
+    one revolution with the same exponents (modulo i)."""
     sys = fb.build_rotor(case)
     assert not sys.isotropic
     psi = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
@@ -300,7 +306,8 @@ def test_one_damper_inoperative_is_anisotropic_and_obeys_liouville(changes):
     # to round-off for its few harmonics), here from the independent assembly
     tr = np.mean(np.trace(Ai, axis1=1, axis2=2))
     assert float(np.sum(fl.exponents.real)) == pytest.approx(tr, rel=1e-9, abs=1e-12)
-    # the multiblade system stays periodic: Floquet over one rev, the same exponents
+    # no blade-shift symmetry: the multiblade system stays periodic, Floquet over one
+    # revolution, with the rotating frame's exponents
     mb = fb.multiblade(sys)
     assert mb.method == "floquet" and mb.period == pytest.approx(2 * np.pi)
     assert np.max(_match(_wrap(mb.exponents), _wrap(fl.exponents))) < 1e-7

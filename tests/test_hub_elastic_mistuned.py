@@ -14,7 +14,7 @@ from floquet_blade.rotor.hub import build_rotor_batch
 from floquet_blade.rotor.hub_elastic import (build_elastic_rotor, elastic_blades,
                                              elastic_lag_frequencies)
 from rounding import eig_rtol
-from test_hub_elastic import FULL, HAMMOND, HE, _as_elastic, _independent_A, _match, _moments, _wrap
+from test_hub_elastic import FULL, check_anisotropic_rotor, HAMMOND, HE, _as_elastic, _independent_A, _match, _moments, _wrap
 
 # every blade different, each through another key: a stiffer (tapered) blade 2, a 5 %
 # heavier blade 3 (every mass), a tip weight and a stiffer lag hinge spring on blade 4
@@ -138,24 +138,7 @@ def test_hub_fixed_each_blade_has_its_own_isolated_blade_lag_frequencies():
      "blades.1.lag_hinge_offset": 0.5},
 ], ids=["viscous", "elastomer"])
 def test_mistuned_rotor_obeys_liouville_and_multiblade_is_its_floquet(changes):
-    case = FULL.with_(**changes)
-    sys = fb.build_rotor(case)
-    assert not sys.isotropic
-    psi = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
-    A = sys.sample(psi)
-    Ai = np.array([_independent_A(case, p) for p in psi])
-    assert np.max(np.abs(A - Ai)) < 1e-11 * np.max(np.abs(Ai))
-    fl = fb.floquet(sys, rtol=1e-11)
-    assert fl.status == 0
-    # Liouville: the sum of the exponents is the mean trace of A (trapezoid rule on 64
-    # points: exact to round-off for the trace's few harmonics), of the independent A
-    tr = np.mean(np.trace(Ai, axis1=1, axis2=2))
-    assert float(np.sum(fl.exponents.real)) == pytest.approx(tr, rel=1e-9, abs=1e-12)
-    # no blade-shift symmetry: the multiblade system is Floquet over one revolution, with
-    # the rotating frame's exponents modulo i
-    mb = fb.multiblade(sys)
-    assert mb.method == "floquet" and mb.period == pytest.approx(2 * np.pi)
-    assert np.max(_match(_wrap(mb.exponents), _wrap(fl.exponents))) < 1e-7
+    check_anisotropic_rotor(FULL.with_(**changes))
 
 
 def test_rigid_equivalent_blades_reproduce_the_rigid_mistuned_rotor_exactly():
