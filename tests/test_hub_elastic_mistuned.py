@@ -14,7 +14,7 @@ from floquet_blade.rotor.hub import build_rotor_batch
 from floquet_blade.rotor.hub_elastic import (build_elastic_rotor, elastic_blades,
                                              elastic_lag_frequencies)
 from rounding import eig_rtol
-from test_hub_elastic import FULL, check_anisotropic_rotor, HAMMOND, HE, _as_elastic, _independent_A, _match, _moments, _wrap
+from test_hub_elastic import FULL, check_anisotropic_rotor, HAMMOND, HE, _as_elastic, _match, _moments, _wrap
 
 # every blade different, each through another key: a stiffer (tapered) blade 2, a 5 %
 # heavier blade 3 (every mass), a tip weight and a stiffer lag hinge spring on blade 4
