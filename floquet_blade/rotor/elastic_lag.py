@@ -82,6 +82,20 @@ class ElasticLagEquilibrium:
     interpolation_error : float
         Forward flight: the largest change of ``q0`` (relative to its largest value) between
         the last two collocation levels; 0 in hover (exact).
+    theta_0 : float
+        Collective (rad) of the equilibrium: ``flight.theta_0``, or the trimmed one.
+    C_T_target : float or None
+        ``flight.C_T`` of a thrust trim (None without).
+    trim_iterations : int
+        Equilibrium solves of the trim (0 without).
+    trim_history : tuple of (theta_0, C_T)
+        Each trim iterate's collective and thrust (forward flight: the first ones on the
+        coarse collocation levels, the last on the converged one).
+    trim_residual : float
+        ``|C_T - C_T_target|`` of the final equilibrium (0 without trim).
+    tip_shapes : ndarray ``(3, n)`` or None
+        Flap and lag displacements (m) and twist (rad) at the tip per unit coordinate (for
+        :meth:`tip` and :meth:`plot`).
     """
 
     case: Case
@@ -95,10 +109,55 @@ class ElasticLagEquilibrium:
     psi: np.ndarray = field(default_factory=lambda: np.zeros(1), repr=False)
     samples: np.ndarray | None = field(default=None, repr=False)
     interpolation_error: float = 0.0
+    theta_0: float = 0.0
+    C_T_target: float | None = None
+    trim_iterations: int = 0
+    trim_history: tuple = ()
+    trim_residual: float = 0.0
+    tip_shapes: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def hover(self) -> bool:
         return self.samples is None or self.samples.shape[0] == 1
+
+    @property
+    def operating_case(self) -> Case:
+        """The case at the equilibrium's operating point: ``flight.theta_0`` and
+        ``flight.inflow`` those used (the trim's), ``flight.C_T`` cleared; its perturbation
+        system is the one about this equilibrium (``fb.analyze(eq.operating_case)``)."""
+        return self.case.with_(**{"flight.theta_0": self.theta_0, "flight.C_T": None,
+                                  "flight.inflow": self.inflow})
+
+    def tip(self, psi) -> np.ndarray:
+        """Flap ``w`` and lag ``v`` displacements (m, lag positive with the rotation) and
+        twist (rad) of the elastic axis at the tip at azimuths ``psi``: ``(m, 3)``."""
+        if self.tip_shapes is None:
+            raise ValueError("no tip shapes stored with this equilibrium")
+        q, _ = self.state(psi)
+        return q @ self.tip_shapes.T
+
+    def plot(self, ax=None):
+        """Flap and lag displacement of the tip (per cent of the radius) and tip twist
+        (deg) over one revolution."""
+        import matplotlib.pyplot as plt
+
+        fig = ax.figure if ax is not None else plt.figure(figsize=(7, 4))
+        ax = ax or fig.add_subplot()
+        psi = np.linspace(0.0, 2.0 * np.pi, 361)
+        t = self.tip(psi)
+        R = self.case.rotor.radius
+        d = np.degrees(psi)
+        ax.plot(d, 100 * t[:, 0] / R, label="tip flap w / R (%)")
+        ax.plot(d, 100 * t[:, 1] / R, label="tip lag v / R (%, with the rotation)")
+        ax.plot(d, np.degrees(t[:, 2]), label="tip twist (deg)")
+        ax.set_xlabel("azimuth psi (deg)")
+        ax.set_xlim(0, 360)
+        trim = "" if self.C_T_target is None else f" (trimmed, theta_0 = {self.theta_0:.4g})"
+        ax.set_title(f"{self.case.name}: elastic equilibrium, mu = {self.case.mu:g}, "
+                     f"C_T = {self.C_T:.4g}{trim}", fontsize="medium")
+        ax.legend(fontsize="small")
+        ax.grid(alpha=0.3)
+        return fig
 
     def state(self, psi) -> tuple[np.ndarray, np.ndarray]:
         """``(q0(psi), dq0/dpsi(psi))``, each ``(m, n)``: trigonometric interpolation of the
@@ -123,6 +182,11 @@ class ElasticLagEquilibrium:
         kind = "hover" if self.hover else f"forward flight, mu = {self.case.mu:g}"
         lines = [f"{self.case.name}: elastic blade equilibrium ({kind}), lambda = "
                  f"{self.inflow:.6g} ({self.inflow_source}), C_T = {self.C_T:.6g}"]
+        if self.C_T_target is not None:
+            lines.append(f"  trim: theta_0 = {self.theta_0:.8g} rad "
+                         f"({math.degrees(self.theta_0):.4f} deg) for C_T = "
+                         f"{self.C_T_target:g}: {self.trim_iterations} equilibrium solves, "
+                         f"|C_T - target| = {self.trim_residual:.2e}")
         hm = self.harmonics()
         for k, lab in enumerate(self.labels):
             extra = "" if self.hover else (f"   1c {hm['1c'][k]:+.4e}   1s {hm['1s'][k]:+.4e}")
@@ -165,15 +229,6 @@ def _diff_matrix(N: int) -> np.ndarray:
     return D
 
 
-def _check_supported(case: Case) -> None:
-    fl = case.flight
-    if getattr(fl, "C_T", None) is not None:
-        raise CaseError("flight.C_T", fl.C_T,
-                        "not available for an elastic blade with lag modes (no thrust trim "
-                        "of the elastic blade yet): give flight.theta_0 and flight.inflow, "
-                        "or neither inflow nor C_T (momentum inflow of the blade's own thrust)")
-
-
 def is_hover(case: Case) -> bool:
     """No advance ratio and no cyclic pitch: the elastic equilibrium is constant."""
     fl = case.flight
@@ -195,7 +250,8 @@ def _flap_torsion_stiffness(case: Case, structure, gauss_points=None) -> np.ndar
 
 
 def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | None = None,
-                            tol: float = 1e-9, max_points: int = 512
+                            tol: float = 1e-9, max_points: int = 512, max_pitch: float = 0.5,
+                            trim_tol: float = 1e-12, max_iter: int = 30
                             ) -> ElasticLagEquilibrium:
     """The steady deflection ``q_0`` of an elastic blade with lag coordinates.
 
@@ -206,16 +262,34 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
     balance) on ``N = 64, 128, ...`` azimuths until two levels agree to ``tol`` relative
     (or ``max_points``); ``interpolation_error`` is the last difference.
 
+    With ``flight.C_T``: the thrust trim (module notes): the momentum inflow of the target
+    and the collective found by the secant method, the structure rebuilt at each collective.
+
     Parameters
     ----------
     case : Case
-        ``model.lag_modes >= 1``; ``flight.inflow`` or neither ``inflow`` nor ``C_T``.
+        ``model.lag_modes >= 1``; ``flight.inflow``, ``flight.C_T`` (trim) or neither
+        (momentum inflow of the blade's own thrust).
     structure : GeneralizedStructure, optional
-        Default ``fb.generalized(case)``.
+        Default ``fb.generalized(case)``; not used by the trim (the structure depends on
+        the collective, rebuilt per iterate).
+    max_pitch : float
+        Trim: the largest ``|theta_0|`` (rad) the iteration may reach; beyond it the trim
+        cannot be reached.
+    trim_tol : float
+        Trim: convergence tolerance on ``|C_T - flight.C_T|``.
+    max_iter : int
+        Trim: equilibrium solves before :class:`EquilibriumError`.
 
     Returns
     -------
     ElasticLagEquilibrium
+
+    Raises
+    ------
+    EquilibriumError
+        ``what = "flight.C_T"``: the trim cannot be reached (collective beyond
+        ``max_pitch``, thrust not increasing with the collective) or did not converge.
 
     Examples
     --------
@@ -226,12 +300,20 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
     >>> eq = fb.elastic_lag_equilibrium(fb.load_case("ch34_lag"))
     >>> round(eq.inflow, 4), round(eq.C_T, 5), round(eq.hinge_angle, 3)   # zeta_0 lags
     (0.0462, 0.00427, -0.12)
+
+    Trimmed to a thrust: ``lambda = sqrt(C_T / 2)``, the collective found:
+
+    >>> tr = fb.elastic_lag_equilibrium(fb.load_case("ch34_lag").with_(**{"flight.C_T": 0.005}))
+    >>> round(tr.inflow, 6), round(tr.C_T, 12), round(tr.theta_0, 4), tr.trim_residual < 1e-12
+    (0.05, 0.005, 0.1579, True)
     """
+    if getattr(case.flight, "C_T", None) is not None:
+        return _trim(case, gauss_points=gauss_points, tol=tol, max_points=max_points,
+                     max_pitch=max_pitch, trim_tol=trim_tol, max_iter=max_iter)
     if structure is None:
         from ..structure import generalized
 
         structure = generalized(case)
-    _check_supported(case)
     hover = is_hover(case)
     n = len(structure.kinds)
     ro = case.rotor
@@ -338,10 +420,94 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
         src = "momentum"
     q, res, T, err, psi = solve(lam)
     q0 = q.mean(axis=0)
+    h, _, th = structure.shapes([ro.radius])
+    g, _ = structure.lag_shapes([ro.radius])
     return ElasticLagEquilibrium(case=case, q0=q0, labels=tuple(structure.labels), inflow=lam,
                                  inflow_source=src, C_T=T * ct, residual=res,
                                  hinge_angle=float(phi @ q0), psi=psi,
-                                 samples=None if hover else q, interpolation_error=err)
+                                 samples=None if hover else q, interpolation_error=err,
+                                 theta_0=float(getattr(case.flight, "theta_0", 0.0) or 0.0),
+                                 tip_shapes=np.stack([h[:, 0], g[:, 0], th[:, 0]]))
+
+
+def _trim(case: Case, *, gauss_points, tol, max_points, max_pitch, trim_tol, max_iter
+          ) -> ElasticLagEquilibrium:
+    """The thrust trim on ``flight.C_T`` (module notes)."""
+    from ..aero.inflow import momentum_inflow
+    from ..errors import InputError
+    from ..structure import generalized
+    from .equilibrium_solvers import EquilibriumError
+
+    target = float(case.flight.C_T)
+    for k, v in (("max_pitch", max_pitch), ("trim_tol", trim_tol)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise InputError(k, v, "a positive number")
+    if not max_pitch < math.pi / 2:
+        raise InputError("max_pitch", max_pitch, "a pitch bound below pi/2 rad")
+    try:
+        lam = momentum_inflow(target, case.mu)
+    except InputError as exc:
+        raise CaseError("flight.C_T", target, exc.allowed) from None
+    hover = is_hover(case)
+    coarse_points = max_points if hover else min(128, max_points)
+    memo: dict = {}
+    history: list = []
+
+    def at(th: float, fine: bool) -> ElasticLagEquilibrium:
+        if abs(th) > max_pitch:
+            raise EquilibriumError(
+                "flight.C_T", f"the trim cannot be reached: C_T = {target:g} needs |theta_0| "
+                f"> max_pitch = {max_pitch:g} rad (iterate theta_0 = {th:.6g} rad; last "
+                "iterates (theta_0, C_T): "
+                + ", ".join(f"({a:.4g}, {b:.4g})" for a, b in history[-3:]) + ")")
+        key = (float(th), fine or hover)
+        if key not in memo:
+            c = case.with_(**{"flight.theta_0": float(th), "flight.C_T": None,
+                              "flight.inflow": lam})
+            eq = elastic_lag_equilibrium(c, generalized(c), gauss_points=gauss_points,
+                                         tol=tol, max_points=max_points if fine
+                                         else coarse_points)
+            memo[key] = eq
+            history.append((float(th), eq.C_T))
+        return memo[key]
+
+    def f(th, fine):
+        return at(th, fine).C_T - target
+
+    th0 = float(getattr(case.flight, "theta_0", 0.0) or 0.0)
+    if abs(th0) > max_pitch:
+        th0 = 0.0
+    th1 = th0 + 0.02
+    fine = hover
+    f0, f1 = f(th0, fine), f(th1, fine)
+    slope = (f1 - f0) / (th1 - th0)
+    for _ in range(max_iter):
+        if not (math.isfinite(slope) and slope > 0):
+            raise EquilibriumError(
+                "flight.C_T", f"the trim cannot be reached: the thrust does not increase "
+                f"with the collective (dC_T/dtheta_0 = {slope:.3g} at theta_0 = {th1:.4g} "
+                "rad)")
+        if abs(f1) <= trim_tol:
+            if fine:
+                break
+            fine = True                      # converged on the coarse levels: refine
+            f1 = f(th1, True)
+            continue
+        th0, f0, th1 = th1, f1, th1 - f1 / slope
+        f1 = f(th1, fine)
+        if not fine or abs(f1) > 10 * trim_tol:
+            slope = (f1 - f0) / (th1 - th0) if th1 != th0 else slope
+    else:
+        raise EquilibriumError("flight.C_T", f"the trim did not converge in {max_iter} "
+                               f"equilibrium solves (|C_T - target| = {abs(f1):.3g}; "
+                               f"theta_0 = {th1:.6g} rad)")
+    eq = at(th1, True)
+    import dataclasses
+
+    return dataclasses.replace(eq, case=case, inflow_source="momentum (C_T target)",
+                               C_T_target=target, trim_iterations=len(history),
+                               trim_history=tuple(history),
+                               trim_residual=abs(eq.C_T - target))
 
 
 def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
@@ -470,6 +636,12 @@ class LagTerms:
 
 def lag_terms(case: Case, structure, *, gauss_points: int | None = None) -> LagTerms:
     """The lag coordinates' terms of one case (module notes)."""
+    if getattr(case.flight, "C_T", None) is not None:
+        raise CaseError("flight.C_T", case.flight.C_T,
+                        "a case at a fixed collective for the perturbation system of the "
+                        "elastic blade with lag modes (its structure depends on the "
+                        "collective): trim first and analyse the trimmed operating point, "
+                        "fb.elastic_lag_equilibrium(case).operating_case")
     eq = elastic_lag_equilibrium(case, structure, gauss_points=gauss_points)
     if eq.interpolation_error > 1e-6:
         import warnings
