@@ -15,6 +15,13 @@ from its mass distribution: Lock number ``gamma = rho a c R^4 / I_b``, flap freq
 ``nu_beta^2 = 1 + e S_b / I_b + k_beta / (I_b Omega^2)`` (hinged root), lag frequency from
 ``--nu-zeta`` or, without it, ``nu_zeta^2 = e S_b / I_b`` (coincident hinges, no lag
 spring); see ``floquet_blade.rotor.flap_lag_case``.
+
+An elastic case with lag modes (``[model] lag_modes >= 1``) is trimmed as the elastic blade
+in flap, lag and torsion (``fb.elastic_lag_equilibrium``: collective and momentum inflow
+for ``C_T``, the structure rebuilt at each collective); it prints the trimmed collective,
+the inflow, the steady coordinates and the trim record, and plots the tip's flap, lag and
+twist over the azimuth. ``--zero-flapping``, ``--nu-zeta`` and ``--coupling`` belong to the
+rigid blade and are refused there; ``--floquet`` analyses the trimmed operating point.
 """
 
 from __future__ import annotations
@@ -78,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
         changes.update(inflow=args.inflow, C_T=None)
     if changes:
         case = case.with_(**changes)
+    if case.model.blade != "rigid" and case.model.lag_modes >= 1:
+        return _run_elastic(case, args)
     eq = equilibrium(case, zero_flapping=args.zero_flapping, nu_zeta=args.nu_zeta,
                      coupling=args.coupling)
     b = eq.blade
@@ -97,6 +106,40 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         path = out / f"{case.name}-trim-mu{eq.flight.mu:g}.png"
+        fig = eq.plot()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        print(f"wrote {path}")
+    return 0
+
+
+def _run_elastic(case, args: argparse.Namespace) -> int:
+    """The elastic blade with lag modes: ``fb.elastic_lag_equilibrium`` (module notes)."""
+    from ..rotor.elastic_lag import elastic_lag_equilibrium
+
+    for flag, value, bad in (("--zero-flapping", args.zero_flapping, args.zero_flapping),
+                             ("--nu-zeta", args.nu_zeta, args.nu_zeta is not None),
+                             ("--coupling", args.coupling, args.coupling != 0.0)):
+        if bad:
+            raise InputError(flag, value, "not available for the elastic blade with lag modes "
+                             f"(model.lag_modes = {case.model.lag_modes}): its trim is on "
+                             "C_T with the collective; the lag frequency and coupling come "
+                             "from its structure")
+    eq = elastic_lag_equilibrium(case)
+    print(eq.table())
+    if args.floquet:
+        from ..rotor.analysis import analyze
+
+        print(analyze(eq.operating_case).table())
+    if not args.no_plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / f"{case.name}-trim-mu{case.mu:g}.png"
         fig = eq.plot()
         fig.savefig(path, dpi=120)
         plt.close(fig)
