@@ -34,8 +34,12 @@ collocation on 64, 128, ... azimuths until two levels agree; one linearization a
 follows (no further iteration: the flap and torsion equations are linear to the kept
 order, and the lag motion, which misses its quadratic forcing, enters the perturbation only
 through dropped terms). The perturbation terms are then evaluated per azimuth about
-``q_0(psi)``, with the moving slope's Coriolis stiffness ``-2 Omega P(q_0dot)``. The thrust
-trim on ``flight.C_T`` is not implemented for the elastic blade: refused with the key.
+``q_0(psi)``, with the moving slope's Coriolis stiffness ``-2 Omega P(q_0dot)``.
+
+**Thrust trim (``flight.C_T``)**: :mod:`.elastic_lag_trim` (the momentum inflow of the
+target, the collective by the secant method, the structure rebuilt at each collective).
+:func:`lag_terms` builds the perturbation system about a fixed collective: it refuses
+``flight.C_T`` and names :attr:`ElasticLagEquilibrium.operating_case`, the case to analyse.
 """
 
 from __future__ import annotations
@@ -308,7 +312,9 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
     (0.05, 0.005, 0.1579, True)
     """
     if getattr(case.flight, "C_T", None) is not None:
-        return _trim(case, gauss_points=gauss_points, tol=tol, max_points=max_points,
+        from .elastic_lag_trim import trim
+
+        return trim(case, gauss_points=gauss_points, tol=tol, max_points=max_points,
                      max_pitch=max_pitch, trim_tol=trim_tol, max_iter=max_iter)
     if structure is None:
         from ..structure import generalized
@@ -428,86 +434,6 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
                                  samples=None if hover else q, interpolation_error=err,
                                  theta_0=float(getattr(case.flight, "theta_0", 0.0) or 0.0),
                                  tip_shapes=np.stack([h[:, 0], g[:, 0], th[:, 0]]))
-
-
-def _trim(case: Case, *, gauss_points, tol, max_points, max_pitch, trim_tol, max_iter
-          ) -> ElasticLagEquilibrium:
-    """The thrust trim on ``flight.C_T`` (module notes)."""
-    from ..aero.inflow import momentum_inflow
-    from ..errors import InputError
-    from ..structure import generalized
-    from .equilibrium_solvers import EquilibriumError
-
-    target = float(case.flight.C_T)
-    for k, v in (("max_pitch", max_pitch), ("trim_tol", trim_tol)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise InputError(k, v, "a positive number")
-    if not max_pitch < math.pi / 2:
-        raise InputError("max_pitch", max_pitch, "a pitch bound below pi/2 rad")
-    try:
-        lam = momentum_inflow(target, case.mu)
-    except InputError as exc:
-        raise CaseError("flight.C_T", target, exc.allowed) from None
-    hover = is_hover(case)
-    coarse_points = max_points if hover else min(128, max_points)
-    memo: dict = {}
-    history: list = []
-
-    def at(th: float, fine: bool) -> ElasticLagEquilibrium:
-        if abs(th) > max_pitch:
-            raise EquilibriumError(
-                "flight.C_T", f"the trim cannot be reached: C_T = {target:g} needs |theta_0| "
-                f"> max_pitch = {max_pitch:g} rad (iterate theta_0 = {th:.6g} rad; last "
-                "iterates (theta_0, C_T): "
-                + ", ".join(f"({a:.4g}, {b:.4g})" for a, b in history[-3:]) + ")")
-        key = (float(th), fine or hover)
-        if key not in memo:
-            c = case.with_(**{"flight.theta_0": float(th), "flight.C_T": None,
-                              "flight.inflow": lam})
-            eq = elastic_lag_equilibrium(c, generalized(c), gauss_points=gauss_points,
-                                         tol=tol, max_points=max_points if fine
-                                         else coarse_points)
-            memo[key] = eq
-            history.append((float(th), eq.C_T))
-        return memo[key]
-
-    def f(th, fine):
-        return at(th, fine).C_T - target
-
-    th0 = float(getattr(case.flight, "theta_0", 0.0) or 0.0)
-    if abs(th0) > max_pitch:
-        th0 = 0.0
-    th1 = th0 + 0.02
-    fine = hover
-    f0, f1 = f(th0, fine), f(th1, fine)
-    slope = (f1 - f0) / (th1 - th0)
-    for _ in range(max_iter):
-        if not (math.isfinite(slope) and slope > 0):
-            raise EquilibriumError(
-                "flight.C_T", f"the trim cannot be reached: the thrust does not increase "
-                f"with the collective (dC_T/dtheta_0 = {slope:.3g} at theta_0 = {th1:.4g} "
-                "rad)")
-        if abs(f1) <= trim_tol:
-            if fine:
-                break
-            fine = True                      # converged on the coarse levels: refine
-            f1 = f(th1, True)
-            continue
-        th0, f0, th1 = th1, f1, th1 - f1 / slope
-        f1 = f(th1, fine)
-        if not fine or abs(f1) > 10 * trim_tol:
-            slope = (f1 - f0) / (th1 - th0) if th1 != th0 else slope
-    else:
-        raise EquilibriumError("flight.C_T", f"the trim did not converge in {max_iter} "
-                               f"equilibrium solves (|C_T - target| = {abs(f1):.3g}; "
-                               f"theta_0 = {th1:.6g} rad)")
-    eq = at(th1, True)
-    import dataclasses
-
-    return dataclasses.replace(eq, case=case, inflow_source="momentum (C_T target)",
-                               C_T_target=target, trim_iterations=len(history),
-                               trim_history=tuple(history),
-                               trim_residual=abs(eq.C_T - target))
 
 
 def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
