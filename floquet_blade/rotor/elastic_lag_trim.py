@@ -75,7 +75,7 @@ def trim(case: Case, *, gauss_points=None, tol=1e-9, max_points=512, max_pitch=0
     th0 = float(getattr(case.flight, "theta_0", 0.0) or 0.0)
     if abs(th0) > max_pitch:
         th0 = 0.0
-    th1 = th0 + 0.02
+    th1 = th0 + 0.02 if th0 + 0.02 <= max_pitch else th0 - 0.02
     fine = hover
     f0, f1 = f(th0, fine), f(th1, fine)
     slope = (f1 - f0) / (th1 - th0)
