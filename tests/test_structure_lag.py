@@ -370,15 +370,16 @@ def test_twisted_rotating_flap_lag_against_an_independent_ritz_solution():
     assert np.max(np.abs(np.sort(flat.omega_squared) / ritz - 1)) > 1e-2
 
 
-def test_the_elastic_lag_system_refuses_a_thrust_trim_naming_the_key():
+def test_the_elastic_lag_system_of_a_thrust_trim_case_names_the_trimmed_case():
     # elastic lag modes reach the blade's aeroelastic system (tests/test_elastic_lag_system.py);
-    # the thrust trim of the elastic blade is not built yet: refused by its key
+    # the thrust trim is fb.elastic_lag_equilibrium (tests/test_elastic_lag_trim.py): the
+    # system needs a fixed collective and names the trimmed operating point
     import floquet_blade as fb
 
     case = make_case(lag_modes=1, bending_modes=1, torsion_modes=1)
     assert "lag" in fb.generalized(case).kinds
     assert fb.build_system(case).n == 6
     for f in (fb.build_system, fb.analyze):
-        with pytest.raises(CaseError, match="thrust trim") as e:
+        with pytest.raises(CaseError, match="operating_case") as e:
             f(case.with_(**{"flight.C_T": 0.005}))
         assert e.value.field == "flight.C_T"
