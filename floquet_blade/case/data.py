@@ -390,6 +390,11 @@ class ModelSettings:
         Twist interpolation in an element: linear (the papers', CR-2379 App. C; the
         default) or quadratic (a mid-element bubble dof: error ``O(h^4)`` on the
         frequencies instead of ``O(h^2)``).
+    air_resonance : bool
+        With ``blade = "rigid"`` and a ``[hub]``: the blades flap and lag with their
+        aerodynamics about the trimmed equilibrium, on a hub with the fuselage's roll and
+        pitch (``fb.build_rotor``, ``docs/ground-resonance.md``, "Air resonance"); default
+        False (the lag-only mechanical rotor of ground resonance).
     """
 
     formulation: Literal["houbolt-brooks", "second-order"] = "houbolt-brooks"
@@ -402,8 +407,11 @@ class ModelSettings:
     blade: Literal["elastic", "rigid"] = "elastic"
     lag_modes: int = 0
     torsion_elements: Literal["linear", "quadratic"] = "linear"
+    air_resonance: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.air_resonance, (bool, np.bool_)):
+            raise CaseError("model.air_resonance", self.air_resonance, "true or false")
         if self.formulation not in ("houbolt-brooks", "second-order"):
             raise CaseError("model.formulation", self.formulation,
                             "one of 'houbolt-brooks', 'second-order'")

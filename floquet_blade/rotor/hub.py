@@ -457,6 +457,10 @@ def build_rotor(case: Case, **changes: Any) -> RotorSystem:
     """
     if changes:
         case = case.with_(**changes)
+    if getattr(getattr(case, "model", None), "air_resonance", False):
+        from .air_resonance import build_air_resonance   # flap, aerodynamics, roll, pitch
+
+        return build_air_resonance(case)
     _check(case)
     return RotorSystem(case, _Params([case]))
 
@@ -507,6 +511,10 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
     ``blades.K.lag_damper.c``) are written into the arrays directly (each value was
     validated by the map); any other key rebuilds the case of each point.
     """
+    if getattr(getattr(base, "model", None), "air_resonance", False):
+        from .air_resonance import build_air_resonance_batch
+
+        return build_air_resonance_batch(base, points)
     keys = {k for p in points for k in p}
     fast = {k: _fast_key(base, k) for k in keys}
     if points and all(v is not None for v in fast.values()):
