@@ -483,6 +483,12 @@ class Case:
         from .rotor_tables import check_blade_model
 
         self._check_blades()
+        if self.model.air_resonance and (self.hub is None or self.model.blade != "rigid"):
+            raise CaseError("model.air_resonance", True,
+                            "air resonance is the rotor of rigid flap-lag blades on its hub: "
+                            "it needs model.blade = 'rigid' and a [hub] table (found "
+                            f"model.blade = {self.model.blade!r}"
+                            f"{'' if self.hub is not None else ', no [hub]'})")
         from .plausibility import check_meaningful  # values that make any result noise
 
         if check_blade_model(self, ELASTIC_KEYS) == "rigid":

@@ -283,7 +283,16 @@ class _Rotor:
         m, N, n = M.shape[0], self.N, self.n
         A = np.zeros((m, n, n))
         A[:, np.arange(N), N + np.arange(N)] = 1.0
-        A[:, N:2 * N, :] = np.linalg.solve(M, R)
+        # the blades' block of M is diagonal: M^-1 R through the body's Schur complement
+        # (well conditioned whatever the ratio of the body's and the blades' inertias)
+        nbb = 2 * self.nb
+        d = np.diagonal(M[:, :nbb, :nbb], axis1=1, axis2=2)[:, :, None]   # (m, 2 Nb, 1)
+        Mbu, Mub, Muu = M[:, :nbb, nbb:], M[:, nbb:, :nbb], M[:, nbb:, nbb:]
+        Rb, Ru = R[:, :nbb], R[:, nbb:]
+        Sc = Muu - Mub @ (Mbu / d)
+        Zu = np.linalg.solve(Sc, Ru - Mub @ (Rb / d))
+        A[:, N:N + nbb, :] = (Rb - Mbu @ Zu) / d
+        A[:, N + nbb:2 * N, :] = Zu
         A[:, 2 * N:, :] = D
         return A
 

@@ -63,30 +63,42 @@ class Mode:
 
 
 def mode_name(vector: np.ndarray, s: complex, nb: int, weights: np.ndarray,
-              hub: Sequence[str] = ("x_h", "y_h")) -> tuple[str, dict]:
-    """Name of a mode from its position part ``vector`` (multiblade coordinates then the
-    hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s`` (per rev, ``Im s >= 0``)."""
-    labels = list(mbc_labels(nb)) + list(hub)
+              hub: Sequence[str] = ("x_h", "y_h"),
+              blade_groups: Sequence[str] = ("lag",)) -> tuple[str, dict]:
+    """Name of a mode from its position part ``vector`` (multiblade coordinates of each
+    blade group, then the hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s``
+    (per rev, ``Im s >= 0``). ``blade_groups``: ``("lag",)`` (the lag-only rotor: shares
+    keyed ``"0"``, ``"1c"``, ...) or ``("flap", "lag")`` (air resonance: ``"beta_0"``,
+    ``"zeta_1c"``, ...)."""
+    mbc = list(mbc_labels(nb))
+    single = tuple(blade_groups) == ("lag",)
+    sym = {"flap": "beta", "lag": "zeta"}
+    prefix = [""] if single else [sym[g] + "_" for g in blade_groups]
+    words = ["lag"] if single else list(blade_groups)
+    labels = [p + m for p in prefix for m in mbc] + list(hub)
     e = weights * np.abs(vector[: len(labels)]) ** 2
     tot = e.sum()
     shares = dict(zip(labels, (e / tot if tot > 0 else e).tolist()))
-    groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"],
-                                "collective lag": shares["0"]}
+    groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"]}
+    for pre, word in zip(prefix, words):
+        groups[f"collective {word}"] = shares[pre + "0"]
     for a in hub[2:]:
         groups[a] = shares[a]
-    if "d" in shares:
-        groups["differential lag"] = shares["d"]
-    for n in range(1, (nb - 1) // 2 + 1):
-        groups[f"cyclic {n}"] = shares[f"{n}c"] + shares[f"{n}s"]
+    for pre, word in zip(prefix, words):
+        if pre + "d" in shares:
+            groups[f"differential {word}"] = shares[pre + "d"]
+        for n in range(1, (nb - 1) // 2 + 1):
+            groups[f"cyclic {n} {word}"] = shares[f"{pre}{n}c"] + shares[f"{pre}{n}s"]
     name = max(groups, key=groups.get)
     if name.startswith("cyclic"):
-        n = int(name.split()[1])
-        i = labels.index(f"{n}c")
+        _, n, word = name.split()
+        n = int(n)
+        i = labels.index(f"{prefix[words.index(word)]}{n}c")
         a, b = vector[i], vector[i + 1]
         p, m = abs(a + 1j * b), abs(a - 1j * b)   # whirl with / against the rotation
         progressive = p >= m and s.imag > n
         kind = "progressive" if progressive else "regressive"
-        name = f"{kind} lag" if n == 1 else f"{kind} lag (cyclic {n})"
+        name = f"{kind} {word}" if n == 1 else f"{kind} {word} (cyclic {n})"
     if abs(s.imag) < 1e-9 * max(abs(s), 1e-300):
         name += " (real)"
     return name, shares
@@ -195,13 +207,16 @@ def _weights(system: RotorSystem) -> np.ndarray:
     hub = system.case.hub
     mb = sum(b.m_b for b in blades)
     w = [nb * I] + [nb * I / 2] * (2 * ((nb - 1) // 2)) + ([nb * I] if nb % 2 == 0 else [])
+    w = w * len(getattr(system, "blade_groups", ("lag",)))
     rot = [getattr(hub, f"I_{a}") + mb * hub.height ** 2 for a in system.hub_labels[2:]]
     return np.array(w + [hub.m_x + mb, hub.m_y + mb] + rot)
 
 
 def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
     hub = system.hub_labels
-    nb, N = system.blades, system.blades + len(hub)
+    groups = getattr(system, "blade_groups", ("lag",))
+    nb = system.blades
+    N = len(groups) * nb + len(hub)
     w = _weights(system)
     Om = system.omega
     out = []
@@ -209,7 +224,7 @@ def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
         sj = complex(s[j])
         if sj.imag < -1e-12 * max(abs(sj), 1.0):
             continue
-        name, shares = mode_name(V[:N, j], sj, nb, w, hub)
+        name, shares = mode_name(V[:N, j], sj, nb, w, hub, groups)
         h = sum(shares[a] for a in hub)
         out.append(Mode(name, sj, abs(sj.imag) * Om, sj.real * Om,
                         -sj.real / abs(sj) if abs(sj) > 0 else float("nan"), h, 1.0 - h,
