@@ -257,14 +257,20 @@ def test_body_held_hover_gives_the_isolated_blade():
 
 
 def test_body_held_forward_flight_gives_the_isolated_blade_floquet():
+    """Forward flight (the reversed-flow boundary on the span): the held rotor's Floquet
+    exponents (multiblade, over 1/Nb rev) hold each isolated blade's exponent Nb times,
+    modulo i, with an error falling like 1/scale."""
     case = _ar_case(mu=0.25, theta_0=0.15)
-    res_iso = fb.analyze(_isolated(case))
-    s_iso = res_iso.exponents
-    res = fb.multiblade(fb.build_rotor(_held(case, 1e7)), rtol=1e-11)
-    assert res.method == "floquet"
-    for s in s_iso:
-        d = np.sort([_mod_i(x, s) for x in res.exponents])
-        assert d[2] < 1e-6, (s, d[:4])
+    s_iso = fb.analyze(_isolated(case)).exponents
+    errs = []
+    for scale in (1e6, 1e7):
+        system = fb.build_rotor(_held(case, scale))
+        assert len(system.edges) > 0
+        res = fb.multiblade(system)
+        assert res.method == "floquet" and res.floquet.status == 0
+        errs.append(max(np.sort([_mod_i(x, s) for x in res.exponents])[2] for s in s_iso))
+    assert errs[1] < 1e-7
+    assert 5 < errs[0] / errs[1] < 20
 
 
 def test_isotropic_hover_floquet_equals_multiblade_eigenvalues():

@@ -189,6 +189,16 @@ class _Rotor:
         self.isotropic = all(_same(b, self.blades[0]) for b in self.blades)
         self.constant = all(b.eq.constant for b in self.blades)
 
+    def edges(self) -> list[float]:
+        """Azimuths where a blade's reversed-flow boundary crosses the root or the tip of
+        its lifting span (kinks of ``A(psi)``: the integrators' step edges)."""
+        if self.constant:
+            return []
+        out = []
+        for k0, bd in enumerate(self.blades):
+            out.extend(np.mod(bd.eq.reversed_flow_edges() - TWO_PI * k0 / self.nb, TWO_PI))
+        return sorted(float(v) for v in np.unique(np.round(out, 14)))
+
     # -- indices ---------------------------------------------------------------------
     def blade_columns(self, k0: int) -> list[int]:
         """Global columns of blade ``k0``'s isolated states ``[beta, zeta, beta', zeta', a]``."""
@@ -571,13 +581,9 @@ class AirResonanceSystem(RotorSystem):
         self.blades = case.rotor.blades
         self.hub_labels = ("x_h", "y_h") + tuple(rotor.rotations)
         self.equilibrium = rotor.blades[0].eq
-        edges = []
-        if not rotor.constant:
-            for k0, bd in enumerate(rotor.blades):
-                ed = bd.eq.reversed_flow_edges()
-                edges.extend(np.mod(ed - TWO_PI * k0 / rotor.nb, TWO_PI))
+        edges = rotor.edges()
         fn = rotor.assemble
-        PeriodicSystem.__init__(self, fn, TWO_PI, vectorized=True, edges=sorted(edges) or None,
+        PeriodicSystem.__init__(self, fn, TWO_PI, vectorized=True, edges=edges or None,
                          name=f"{case.name} rotor on hub (air resonance, mu = "
                               f"{case.flight.mu:g})")
 
@@ -625,4 +631,5 @@ def build_air_resonance_batch(base: Case, points):
         psi = np.asarray(psi, dtype=float).ravel()
         return np.stack([r.assemble(psi) for r in rotors])
 
-    return RotorBatch(A, sizes.pop())
+    edges = tuple(sorted({e for r in rotors for e in r.edges()}))
+    return RotorBatch(A, sizes.pop(), edges=edges)

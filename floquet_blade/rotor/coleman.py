@@ -281,7 +281,8 @@ def multiblade(target, *, rtol: float = 1e-10, samples: int = 24, **changes) -> 
     if P is not None:
         # A(psi + 2 pi/Nb) = P A(psi) P^-1: Q = (P^-1 Phi(2 pi/Nb))^Nb. In multiblade
         # coordinates G_F = S Phi_F(2 pi/Nb, 0), S = L(0)^-1 P^-1 L(2 pi/Nb)
-        part = PeriodicSystem(A_F, shift, vectorized=True, check=False,
+        edges = np.unique(np.mod(system.edges, shift)) if len(system.edges) else None
+        part = PeriodicSystem(A_F, shift, vectorized=True, check=False, edges=edges,
                               name=f"{system.name} (multiblade, 1/{nb} rev)")
         res = floquet(part, rtol=rtol, resolve=False, warn=False)
         Lt = layout.transform(shift)[0][0]
@@ -300,7 +301,8 @@ def multiblade(target, *, rtol: float = 1e-10, samples: int = 24, **changes) -> 
                                 _modes(system, s, V), res, variation)
 
     period = TWO_PI
-    psys = PeriodicSystem(A_F, period, vectorized=True, name=f"{system.name} (multiblade)")
+    psys = PeriodicSystem(A_F, period, vectorized=True, edges=system.edges or None,
+                          name=f"{system.name} (multiblade)")
     res = floquet(psys, rtol=rtol)
     s = res.exponents
     V = res.eigenvectors
