@@ -75,6 +75,7 @@ _EXPORTS: dict[str, str] = {
     "Damper": "rotor.dampers",
     "build_rotor": "rotor.hub",
     "RotorSystem": "rotor.hub",
+    "AirResonanceSystem": "rotor.air_resonance",
     "multiblade": "rotor.coleman",
     "MultibladeResult": "rotor.coleman",
     "coleman": "rotor.coleman",

@@ -171,7 +171,10 @@ def test_a_corrupted_case_file_is_explained_or_plausible(variant, tmp_path_facto
         for w in later:
             assert w.key in KNOWN, (what, str(w))
         if not later:
-            assert np.all(np.isfinite(res.per_rev)) and np.all(res.per_rev > 0), (what, res)
+            # a non-rotating blade (omega = 0) has no per-rev frequencies (nan by definition):
+            # its frequencies in rad/s must be finite and positive instead
+            f = res.per_rev if case.rotor.omega > 0 else res.frequencies
+            assert np.all(np.isfinite(f)) and np.all(f > 0), (what, res)
 
 
 def _analyze_coarse(case, data: bytes, what: str, warned: bool) -> None:

@@ -603,8 +603,10 @@ def build_air_resonance(case: Case, **changes) -> AirResonanceSystem:
     --------
     >>> import floquet_blade as fb
     >>> sys = fb.build_rotor(fb.load_case("air_resonance"))
-    >>> sys.n, sys.labels[:2], sys.labels[8:12]
-    (28, ('beta_1', 'beta_2'), ('x_h', 'y_h', 'roll', 'pitch'))
+    >>> sys.n, sys.labels[:2], sys.labels[6:10]
+    (20, ('beta_1', 'beta_2'), ('x_h', 'y_h', 'roll', 'pitch'))
+    >>> fb.multiblade(sys).method          # isotropic, hover: time-invariant
+    'eigenvalues'
     """
     if changes:
         case = case.with_(**changes)
