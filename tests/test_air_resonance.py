@@ -27,7 +27,7 @@ import floquet_blade as fb
 from floquet_blade.errors import CaseError
 from floquet_blade.rotor.multiblade import to_multiblade
 
-sp = pytest.importorskip("sympy")
+import sympy as sp  # the test extra: the independent derivation
 
 TWO_PI = 2 * math.pi
 
