@@ -324,6 +324,54 @@ def test_rigid_rotor_roll_and_pitch_damping_closed_form():
                 assert abs(dR[k0, col] - g / 8 * span4 * trig) < 1e-12 * g
 
 
+def test_blade_motion_loads_on_the_body_closed_form():
+    """The blades' own aerodynamic loads on the body (no pitch, no inflow: no coning; drag
+    lags the blade by ``zeta_0``). A flap rate ``beta'`` gives the section
+    ``du_P = x cos(zeta_0) beta'`` and the lift ``-x^2 cos(zeta_0) beta'`` (per
+    ``1/2 rho a c (Omega R)^2``), up, at ``s(x) = e i_k + (x R - e) e1``: the body's roll and
+    pitch moments are its moment about the centre; a lag rate ``zeta'`` gives the drag
+    ``2 (c_d0/a) x^2 zeta'`` against ``e2``: the in-plane force
+    ``-gamma I_b / 2R 2 (c_d0/a) (B^3 - x_0^3)/3 zeta' e2``, acting at the hub's height ``h``
+    for the roll and pitch."""
+    case = fb.load_case("air_resonance").with_(theta_0=0.0, inflow=0.0, c_d0=0.02,
+                                               **{"hub.height": 0.3})
+    system = fb.build_rotor(case)
+    rot = system._rotor
+    nb, N = rot.nb, rot.N
+    bd = rot.blades[0]
+    X0 = bd.eq.states[0]
+    assert abs(X0[0]) < 1e-14 and X0[1] < -1e-3                 # unconed, lagging
+    g = bd.blade.gamma * bd.I_b
+    a, B, dr, z0, h = bd.blade.root, bd.blade.tip_loss, bd.blade.drag_ratio, X0[1], rot.h
+    psi = 0.9
+    M1, R1, _ = system.second_order(np.array([psi]))
+    M0, R0, _ = system.second_order(np.array([psi]), aero=False)
+    dR = (R1 - R0)[0]
+    x_, y_, roll, pitch = 2 * nb, 2 * nb + 1, 2 * nb + 2, 2 * nb + 3
+    for k0 in range(nb):
+        pk = psi + TWO_PI * k0 / nb
+        i = np.array([math.cos(pk), math.sin(pk), 0.0])
+        j = np.array([-math.sin(pk), math.cos(pk), 0.0])
+        kk = np.array([0.0, 0.0, 1.0])
+        # flap rate
+        col = N + k0
+        I2, I3 = (B ** 3 - a ** 3) / 3, (B ** 4 - a ** 4) / 4
+        e, R = rot.e, rot.R
+        r_i = e * I2 + math.cos(z0) * (R * I3 - e * I2)      # int x^2 s(x) dx, in-plane
+        r_j = math.sin(z0) * (R * I3 - e * I2)
+        Mo = g / (2 * R) * math.cos(z0) * (r_i * j - r_j * i)   # int s x (-x^2 cz k) dx
+        assert e > 0 and abs(z0) > 1e-3
+        assert abs(dR[roll, col] + Mo[0]) < 1e-12 * g
+        assert abs(dR[pitch, col] - Mo[1]) < 1e-12 * g
+        # lag rate
+        col = N + nb + k0
+        e2 = -math.sin(z0) * i + math.cos(z0) * j
+        F = -g / (2 * rot.R) * 2 * dr * (B ** 3 - a ** 3) / 3 * e2
+        Mo = np.cross(h * kk, F)
+        for row, want in ((x_, F[0]), (y_, F[1]), (roll, -Mo[0]), (pitch, Mo[1])):
+            assert abs(dR[row, col] - want) < 1e-12 * g, (k0, row)
+
+
 def test_pitch_attitude_tilts_the_free_stream():
     """Nose up in forward flight: the air comes up through the disc by ``mu theta``; with no
     pitch, inflow or drag (so no motion), the flap force per pitch angle is
