@@ -372,6 +372,116 @@ def test_blade_motion_loads_on_the_body_closed_form():
             assert abs(dR[row, col] - want) < 1e-12 * g, (k0, row)
 
 
+def _aero_loads(rot, k0, psi, X, u, ud, gauss=8):
+    """Blade ``k0``'s aerodynamic generalized forces ``Q_beta, Q_zeta`` and the body's
+    ``[F_x, F_y, -M_x, M_y]`` (translations in fixed axes: the force turned with the body),
+    nonlinear, from vectors: the section at ``x`` sits at ``s(x) = h k + e i + (x R - e) e1``
+    and moves with ``x R (e1' + k x e1)`` (the blade's own motion, hinges on the shaft as in
+    the isolated blade) ``+ v_c + w x s(x)``; the free stream ``(mu, 0, 0)`` turned into
+    body axes by the pitch ``theta``; the inflow ``lambda`` along the shaft. The span is
+    split at the reversed-flow boundary (``u_T`` is linear in ``x``), each side integrated by
+    Gauss-Legendre (exact for these polynomials)."""
+    bd = rot.blades[k0]
+    bl, fl = bd.blade, bd.eq.flight
+    R, e, h, nb = rot.R, rot.e, rot.h, rot.nb
+    pk = psi + TWO_PI * k0 / nb
+    b, z, bdot, zdot = X[:4]
+    i = np.array([math.cos(pk), math.sin(pk), 0.0])
+    j = np.array([-math.sin(pk), math.cos(pk), 0.0])
+    kk = np.array([0.0, 0.0, 1.0])
+    H = lambda a, b_, c: a * i + b_ * j + c * kk                       # noqa: E731
+    e1 = H(math.cos(z) * math.cos(b), math.sin(z), math.cos(z) * math.sin(b))
+    e2 = H(-math.sin(z) * math.cos(b), math.cos(z), -math.sin(z) * math.sin(b))
+    e3 = H(-math.sin(b), 0.0, math.cos(b))
+    e1d = math.cos(z) * e3 * bdot + e2 * zdot
+    names = ["x_h", "y_h"] + list(rot.rotations)
+    val = dict(zip(names, u))
+    rate = dict(zip(names, ud))
+    th = val.get("pitch", 0.0)
+    al = np.array([-val.get("roll", 0.0), th, 0.0])
+    w = np.array([-rate.get("roll", 0.0), rate.get("pitch", 0.0), 0.0])
+    vc = np.array([rate["x_h"], rate["y_h"], 0.0])
+    air = np.array([fl.mu * math.cos(th), 0.0, fl.mu * math.sin(th) - fl.inflow])
+
+    def section(x):
+        s_ = h * kk + e * i + (x * R - e)[:, None] * e1
+        v = x[:, None] * (e1d + np.cross(kk, e1)) + (vc + np.cross(w, s_)) / R - air
+        return s_, v @ e2, v @ e3
+
+    a_, b_ = bl.root, bl.tip_loss
+    _, ut2, _ = section(np.array([a_, b_]))
+    cuts = [a_, b_]
+    if bl.reversed_flow and ut2[0] * ut2[1] < 0:
+        cuts = [a_, a_ - ut2[0] * (b_ - a_) / (ut2[1] - ut2[0]), b_]
+    xg, wg = np.polynomial.legendre.leggauss(gauss)
+    F, M, Qb, Qz = np.zeros(3), np.zeros(3), 0.0, 0.0
+    c = 0.5 * bl.gamma * bd.I_b
+    for lo, hi in zip(cuts[:-1], cuts[1:]):
+        x = lo + 0.5 * (hi - lo) * (xg + 1)
+        wt = 0.5 * (hi - lo) * wg
+        s_, uT, uP = section(x)
+        theta = fl.root_pitch(pk) + fl.twist * x
+        fz, fx = fb.section_loads(theta, uT, uP, bl.drag_ratio, reversed_flow=bl.reversed_flow)
+        f = fz[:, None] * e3 - fx[:, None] * e2
+        F += c / R * wt @ f
+        M += c / R * wt @ np.cross(s_, f)
+        Qb += c * math.cos(z) * np.sum(wt * x * fz)
+        Qz += -c * np.sum(wt * x * fx)
+    Ry = np.array([[math.cos(th), 0, math.sin(th)], [0, 1, 0], [-math.sin(th), 0, math.cos(th)]])
+    ph = -al[0]
+    Rx = np.array([[1, 0, 0], [0, math.cos(ph), math.sin(ph)], [0, -math.sin(ph), math.cos(ph)]])
+    Ff = Rx @ Ry @ F                                  # Rx(-phi) Ry(theta): body -> fixed
+    gen = [Ff[0], Ff[1]] + [(-M[0] if a == "roll" else M[1]) for a in rot.rotations]
+    return np.array([Qb, Qz]), np.array(gen)
+
+
+@pytest.mark.parametrize("changes", [
+    {"mu": 0.25, "theta_0": 0.12, "aero.reversed_flow": False},
+    {"mu": 0.3, "theta_0": 0.12},                        # the reversed-flow boundary on
+])
+def test_aerodynamic_coupling_equals_differences_of_the_nonlinear_loads(changes):
+    """Every aerodynamic coupling entry (the body's rates, translation velocities and pitch
+    attitude on the blades and on the body; the blades' states on the body, with the
+    steady loads turning and moving with the blade) against central differences of the
+    nonlinear loads computed from vectors (:func:`_aero_loads`), in forward flight about
+    the periodic equilibrium; with reversed flow the boundary's motion (the in-plane load's
+    jump) is in both."""
+    system = fb.build_rotor(_ar_case(**changes))
+    rot = system._rotor
+    nb, N, nh = rot.nb, rot.N, rot.nh
+    psi = 0.3 if "aero.reversed_flow" in changes else 4.3   # 4.3: boundary on the span
+    M1, R1, _ = system.second_order(np.array([psi]))
+    M0, R0, _ = system.second_order(np.array([psi]), aero=False)
+    dR, dM = (R1 - R0)[0], (M1 - M0)[0]
+    assert np.abs(dM).max() == 0.0                      # quasi-steady: no aerodynamic mass
+    hsl = 1e-6
+    scale = rot.blades[0].blade.gamma * rot.blades[0].I_b
+    for k0 in range(nb):
+        pk = psi + TWO_PI * k0 / nb
+        X = rot.blades[k0].eq.state(np.array([pk]))[0][:4]
+        u0, v0 = np.zeros(nh), np.zeros(nh)
+        # the body's columns: displacements and rates, on the blade's rows and the body's
+        for col in range(2 * nh):
+            du = np.zeros(2 * nh)
+            du[col] = hsl
+            qp, gp = _aero_loads(rot, k0, psi, X, u0 + du[:nh], v0 + du[nh:])
+            qm, gm = _aero_loads(rot, k0, psi, X, u0 - du[:nh], v0 - du[nh:])
+            gcol = 2 * nb + col if col < nh else N + 2 * nb + col - nh
+            want = (qp - qm) / (2 * hsl)
+            got = dR[[k0, nb + k0], gcol]
+            assert np.abs(got - want).max() < 1e-7 * scale, (k0, col, got, want)
+        # the blade's columns on the body's rows (summed over blades in the library: the
+        # body rows of blade k0's own columns hold blade k0 alone)
+        for jj, gcol in enumerate((k0, nb + k0, N + k0, N + nb + k0)):
+            dX = np.zeros(4)
+            dX[jj] = hsl
+            _, gp = _aero_loads(rot, k0, psi, X + dX, u0, v0)
+            _, gm = _aero_loads(rot, k0, psi, X - dX, u0, v0)
+            want = (gp - gm) / (2 * hsl)
+            got = dR[2 * nb:N, gcol]
+            assert np.abs(got - want).max() < 1e-7 * scale, (k0, jj, got, want)
+
+
 def test_pitch_attitude_tilts_the_free_stream():
     """Nose up in forward flight: the air comes up through the disc by ``mu theta``; with no
     pitch, inflow or drag (so no motion), the flap force per pitch angle is
