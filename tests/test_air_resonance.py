@@ -573,3 +573,15 @@ def test_air_resonance_needs_aerodynamics():
         fb.build_rotor(fb.load_case("hammond1974").with_(**{"model.air_resonance": True}))
     assert err.value.field == "aero.rho"
     assert "air_resonance" in str(err.value)
+
+
+def test_stability_map_builds_each_point():
+    """A map over rotor speed and lag damper (each point trimmed and built on its own):
+    Floquet at every point agrees with the multiblade eigenvalues' largest real part."""
+    case = fb.load_case("air_resonance")
+    m = fb.stability_map(case, omega=np.array([45.0, 61.0]),
+                         **{"lag_damper.c": np.array([0.0135])})
+    got = np.asarray(m.max_real_exponent).ravel()
+    want = [max(s.real for s in fb.multiblade(case, omega=w).exponents) for w in (45.0, 61.0)]
+    assert np.allclose(got, want, rtol=1e-6, atol=1e-9)
+    assert got[0] < 0 < got[1]                          # air resonance at 61 rad/s
