@@ -76,6 +76,8 @@ _EXPORTS: dict[str, str] = {
     "build_rotor": "rotor.hub",
     "RotorSystem": "rotor.hub",
     "AirResonanceSystem": "rotor.air_resonance",
+    "elastic_blades": "rotor.hub_elastic",
+    "ElasticBlade": "rotor.hub_elastic",
     "multiblade": "rotor.coleman",
     "MultibladeResult": "rotor.coleman",
     "coleman": "rotor.coleman",

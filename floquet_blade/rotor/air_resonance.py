@@ -570,6 +570,7 @@ class AirResonanceSystem(RotorSystem):
     ``isotropic``; ``equilibrium`` is blade 1's trimmed equilibrium."""
 
     blade_groups = ("flap", "lag")
+    coordinates: tuple = ()            # rigid blades (the elastic rotor names its own)
 
     def __init__(self, case: Case, rotor: _Rotor):
         self.case = case
