@@ -173,6 +173,14 @@ def test_a_corrupted_case_file_is_explained_or_plausible(variant, tmp_path_facto
         if not later:
             # (a non-rotating blade, rotor.omega = 0, has frequencies but no per-rev values)
             f = res.per_rev if case.rotor.omega > 0 else res.frequencies
+            if not case.rotor.omega > 0 and case.rotor.root == "hinged" \
+                    and case.rotor.flap_spring == 0.0:
+                # not rotating, a free flap hinge is a mechanism: the first flap frequency
+                # is zero, to the round-off of the stiff FE eigenvalues (omega^2 ~ 1e-6
+                # rad^2/s^2 with EI = 1e8 N m^2: a few mrad/s)
+                i0 = int(np.argmin(np.abs(f)))
+                assert np.isfinite(f[i0]) and abs(f[i0]) < 1e-2, (what, res)
+                f = np.delete(f, i0)
             assert np.all(np.isfinite(f)) and np.all(f > 0), (what, res)
 
 
