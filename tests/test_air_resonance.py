@@ -585,3 +585,15 @@ def test_stability_map_builds_each_point():
     want = [max(s.real for s in fb.multiblade(case, omega=w).exponents) for w in (45.0, 61.0)]
     assert np.allclose(got, want, rtol=1e-6, atol=1e-9)
     assert got[0] < 0 < got[1]                          # air resonance at 61 rad/s
+
+
+def test_coleman_command(tmp_path, capsys):
+    from floquet_blade.cli import main
+
+    assert main(["coleman", "air_resonance", "--omega", "55:67:5", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "regressive lag" in out and "unstable rotor speeds: 5" in out
+    assert (tmp_path / "air_resonance-coleman.png").exists()
+    assert main(["coleman", "air_resonance", "--omega", "60:61:2",
+                 "--set", "model.air_resonance=maybe"]) == 2
+    assert "model.air_resonance" in capsys.readouterr().err
