@@ -216,6 +216,65 @@ def test_without_aerodynamics_and_coning_it_is_the_ground_resonance_rotor():
         assert np.min(np.abs(e2 - s)) < 1e-12 * scale
 
 
+def test_frozen_flap_with_roll_is_the_ground_resonance_rotor_with_the_disc_inertia():
+    """With the fuselage's roll (and the hub 1.5 m above it) the flap frozen by a stiff
+    spring makes the rotor a rigid disc in tilt: the lag-only model of rotor/hub.py counts
+    the blades as point masses at the hub for the rotations, the disc adds its own inertia
+    about a diameter, ``Nb/2 (I_b + 2 e S_b + e^2 m_b)``. So the air-resonance rotor tends to
+    the lag-only rotor whose I_roll has that added, with an error falling like the flap
+    spring's ``1/k_beta`` (roll alone: the disc's gyroscopic moment needs pitch as well)."""
+    gr = fb.load_case("hammond1974").with_(**{"hub.I_roll": 9000.0, "hub.k_roll": 3.0e6,
+                                              "hub.c_roll": 2.0e4, "hub.height": 1.5})
+    m_b, S_b, I_b = gr.rigid_blade()
+    e, nb = gr.rotor.hinge_offset, gr.rotor.blades
+    disc = nb / 2 * (I_b + 2 * e * S_b + e * e * m_b)
+    e_gr = _mbc_eigenvalues(fb.build_rotor(gr.with_(**{"hub.I_roll": 9000.0 + disc})))
+    scale = np.abs(e_gr).max()
+    errs = []
+    for kb in (1e9, 1e10):
+        ar = gr.with_(**{"radius": 7.0, "chord": 0.4, "aero.rho": 1e-12,
+                         "aero.lift_slope": 5.73, "model.air_resonance": True,
+                         "flap_spring": kb})
+        ev = _mbc_eigenvalues(fb.build_rotor(ar))
+        ev = ev[np.abs(ev.imag) < 5.0]                   # the flap modes are far above
+        assert ev.size == e_gr.size
+        errs.append(max(np.min(np.abs(ev - s)) for s in e_gr) / scale)
+    assert errs[1] < 1e-5
+    assert 8 < errs[0] / errs[1] < 12
+
+
+def test_rotor_inertia_and_gyroscopic_moment_on_the_body_closed_form():
+    """The unconed, unlagged rotor's inertial terms on the body (Nb >= 3): mass ``Nb m_b``
+    with the hub's lever ``h``, inertia about each diameter
+    ``Nb m_b h^2 + Nb/2 (I_b + 2 e S_b + e^2 m_b)``, and the gyroscopic moment of its spin,
+    ``-w x H`` on the body with ``H = Nb (I_b + 2 e S_b + e^2 m_b) Omega k`` (per Omega:
+    ``C[roll, pitch] = -H``, ``C[pitch, roll] = +H`` in ``M u'' + C u' + K u``), no
+    stiffness (no thrust, the blades' centrifugal forces cancel)."""
+    case = fb.load_case("air_resonance").with_(theta_0=0.0, inflow=0.0, c_d0=0.0,
+                                               **{"hub.height": 0.3})
+    system = fb.build_rotor(case)
+    rot = system._rotor
+    nb, N = rot.nb, rot.N
+    bd = rot.blades[0]
+    m_b, S_b, I_b, e, h = bd.m_b, bd.S_b, bd.I_b, rot.e, rot.h
+    Ip = I_b + 2 * e * S_b + e * e * m_b
+    body = list(range(2 * nb, N))
+    for psi in (0.0, 0.8):
+        M, R, _ = system.second_order(np.array([psi]), aero=False)
+        Mu = M[0][np.ix_(body, body)] - rot.Mu
+        Cu = -R[0][np.ix_(body, [N + b for b in body])] - rot.Cu
+        Ku = -R[0][np.ix_(body, body)] - rot.Ku
+        mr = nb * m_b
+        want_M = np.array([[mr, 0, 0, mr * h], [0, mr, mr * h, 0],
+                           [0, mr * h, mr * h * h + nb / 2 * Ip, 0],
+                           [mr * h, 0, 0, mr * h * h + nb / 2 * Ip]])
+        want_C = np.zeros((4, 4))
+        want_C[2, 3], want_C[3, 2] = -nb * Ip, nb * Ip
+        assert np.abs(Mu - want_M).max() < 1e-13 * want_M.max()
+        assert np.abs(Cu - want_C).max() < 1e-13 * nb * Ip
+        assert np.abs(Ku).max() < 1e-13 * nb * Ip
+
+
 def _held(case, scale):
     """The body held: inertias and springs times ``scale`` (frequencies kept)."""
     h = case.hub
