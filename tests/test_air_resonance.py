@@ -656,3 +656,12 @@ def test_coleman_command(tmp_path, capsys):
     assert main(["coleman", "air_resonance", "--omega", "60:61:2",
                  "--set", "model.air_resonance=maybe"]) == 2
     assert "model.air_resonance" in capsys.readouterr().err
+
+
+def test_map_plot_says_why_deutsch_is_not_drawn():
+    case = fb.load_case("air_resonance")
+    m = fb.stability_map(case, omega=np.array([55.0, 65.0]),
+                         **{"lag_damper.c": np.array([0.0135, 0.05])})
+    fig = m.plot("max_real_exponent")
+    texts = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert any("not air resonance" in t for t in texts)

@@ -32,6 +32,9 @@ def deutsch_overlay(result, xn: str, yn: str, fixed: dict[str, Any]):
     if case.model.blade != "rigid":
         return None, None, None, ("Deutsch's criterion not drawn: its closed form is for "
                                   "rigid lag blades (m_b, S_b, I_b)")
+    if getattr(case.model, "air_resonance", False):
+        return None, None, None, ("Deutsch's criterion not drawn: it is ground resonance's "
+                                  "(lag and hub only), not air resonance's")
     case = case.with_(**{k: v for k, v in fixed.items() if not isinstance(v, str)})
     omega = np.asarray(result.axes["omega"], dtype=float)
     try:

@@ -582,11 +582,9 @@ class AirResonanceSystem(RotorSystem):
         self.blades = case.rotor.blades
         self.hub_labels = ("x_h", "y_h") + tuple(rotor.rotations)
         self.equilibrium = rotor.blades[0].eq
-        edges = rotor.edges()
-        fn = rotor.assemble
-        PeriodicSystem.__init__(self, fn, TWO_PI, vectorized=True, edges=edges or None,
-                         name=f"{case.name} rotor on hub (air resonance, mu = "
-                              f"{case.flight.mu:g})")
+        PeriodicSystem.__init__(
+            self, rotor.assemble, TWO_PI, vectorized=True, edges=rotor.edges() or None,
+            name=f"{case.name} rotor on hub (air resonance, mu = {case.flight.mu:g})")
 
     def second_order(self, psi, **kw):
         """``(M, R, D)`` with ``M q'' = R x`` and the damper rows (see the module)."""
