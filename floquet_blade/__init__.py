@@ -75,6 +75,7 @@ _EXPORTS: dict[str, str] = {
     "Damper": "rotor.dampers",
     "build_rotor": "rotor.hub",
     "RotorSystem": "rotor.hub",
+    "AirResonanceSystem": "rotor.air_resonance",
     "elastic_blades": "rotor.hub_elastic",
     "ElasticBlade": "rotor.hub_elastic",
     "multiblade": "rotor.coleman",

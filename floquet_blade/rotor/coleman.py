@@ -64,38 +64,48 @@ class Mode:
 
 def mode_name(vector: np.ndarray, s: complex, nb: int, weights: np.ndarray,
               hub: Sequence[str] = ("x_h", "y_h"),
-              coordinates: Sequence[str] = ()) -> tuple[str, dict]:
+              coordinates: Sequence[str] = (),
+              blade_groups: Sequence[str] = ("lag",)) -> tuple[str, dict]:
     """Name of a mode from its position part ``vector`` (multiblade coordinates then the
     hub's ``x_h, y_h`` and fuselage rotations) and exponent ``s`` (per rev, ``Im s >= 0``).
 
     ``coordinates`` names the blades' lag coordinates of elastic blades (``("L1", "L2")``:
     each has its own multiblade set, ``vector`` holding them one set after the other; the
     shares are then keyed ``"L1 0"``, ``"L1 1c"``, ... and the names end with the
-    coordinate, e.g. ``"regressive lag L1"``); ``()`` for rigid blades (one set)."""
-    sets = [(f"{c} ", f" {c}") for c in coordinates] or [("", "")]
-    labels = [p + x for p, _ in sets for x in mbc_labels(nb)] + list(hub)
+    coordinate, e.g. ``"regressive lag L1"``); ``()`` for rigid blades (one set).
+    ``blade_groups = ("flap", "lag")`` (air resonance: rigid blades in flap and lag): a set
+    per group, keyed ``"beta_0"``, ``"zeta_1c"``, ..., named ``"regressive flap"``, ...
+    """
+    if tuple(blade_groups) != ("lag",):
+        sym = {"flap": "beta_", "lag": "zeta_"}
+        sets = [(sym[g], g, "") for g in blade_groups]
+    else:
+        sets = [(f"{c} ", "lag", f" {c}") for c in coordinates] or [("", "lag", "")]
+    labels = [p + x for p, _, _ in sets for x in mbc_labels(nb)] + list(hub)
     e = weights * np.abs(vector[: len(labels)]) ** 2
     tot = e.sum()
     shares = dict(zip(labels, (e / tot if tot > 0 else e).tolist()))
     groups: dict[str, float] = {"hub x": shares["x_h"], "hub y": shares["y_h"]}
     for a in hub[2:]:
         groups[a] = shares[a]
-    for p, suffix in sets:
-        groups["collective lag" + suffix] = shares[p + "0"]
+    cyclic = {}
+    for p, word, suffix in sets:
+        groups[f"collective {word}{suffix}"] = shares[p + "0"]
         if p + "d" in shares:
-            groups["differential lag" + suffix] = shares[p + "d"]
+            groups[f"differential {word}{suffix}"] = shares[p + "d"]
         for n in range(1, (nb - 1) // 2 + 1):
-            groups[f"cyclic {n}{suffix}"] = shares[f"{p}{n}c"] + shares[f"{p}{n}s"]
+            key = f"cyclic {n} {word}{suffix}"
+            groups[key] = shares[f"{p}{n}c"] + shares[f"{p}{n}s"]
+            cyclic[key] = (n, p, word, suffix)
     name = max(groups, key=groups.get)
-    if name.startswith("cyclic"):
-        n = int(name.split()[1])
-        p, suffix = next((p, x) for p, x in sets if name == f"cyclic {n}{x}")
+    if name in cyclic:
+        n, p, word, suffix = cyclic[name]
         i = labels.index(f"{p}{n}c")
         a, b = vector[i], vector[i + 1]
         pr, m = abs(a + 1j * b), abs(a - 1j * b)   # whirl with / against the rotation
         progressive = pr >= m and s.imag > n
         kind = "progressive" if progressive else "regressive"
-        name = (f"{kind} lag" if n == 1 else f"{kind} lag (cyclic {n})") + suffix
+        name = (f"{kind} {word}" if n == 1 else f"{kind} {word} (cyclic {n})") + suffix
     if abs(s.imag) < 1e-9 * max(abs(s), 1e-300):
         name += " (real)"
     return name, shares
@@ -206,14 +216,16 @@ def _weights(system: RotorSystem) -> np.ndarray:
     hub = system.case.hub
     mb = sum(b.m_b for b in blades)
     w = [nb * I] + [nb * I / 2] * (2 * ((nb - 1) // 2)) + ([nb * I] if nb % 2 == 0 else [])
+    w = w * len(getattr(system, "blade_groups", ("lag",)))
     rot = [getattr(hub, f"I_{a}") + mb * hub.height ** 2 for a in system.hub_labels[2:]]
     return np.array(w + [hub.m_x + mb, hub.m_y + mb] + rot)
 
 
 def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
     hub = system.hub_labels
+    groups = getattr(system, "blade_groups", ("lag",))
     nb = system.blades
-    N = nb * max(len(system.coordinates), 1) + len(hub)
+    N = nb * max(len(system.coordinates), len(groups), 1) + len(hub)
     w = _weights(system)
     Om = system.omega
     out = []
@@ -221,7 +233,7 @@ def _modes(system, s: np.ndarray, V: np.ndarray) -> list[Mode]:
         sj = complex(s[j])
         if sj.imag < -1e-12 * max(abs(sj), 1.0):
             continue
-        name, shares = mode_name(V[:N, j], sj, nb, w, hub, system.coordinates)
+        name, shares = mode_name(V[:N, j], sj, nb, w, hub, system.coordinates, groups)
         h = sum(shares[a] for a in hub)
         out.append(Mode(name, sj, abs(sj.imag) * Om, sj.real * Om,
                         -sj.real / abs(sj) if abs(sj) > 0 else float("nan"), h, 1.0 - h,
@@ -278,7 +290,8 @@ def multiblade(target, *, rtol: float = 1e-10, samples: int = 24, **changes) -> 
     if P is not None:
         # A(psi + 2 pi/Nb) = P A(psi) P^-1: Q = (P^-1 Phi(2 pi/Nb))^Nb. In multiblade
         # coordinates G_F = S Phi_F(2 pi/Nb, 0), S = L(0)^-1 P^-1 L(2 pi/Nb)
-        part = PeriodicSystem(A_F, shift, vectorized=True, check=False,
+        edges = np.unique(np.mod(system.edges, shift)) if len(system.edges) else None
+        part = PeriodicSystem(A_F, shift, vectorized=True, check=False, edges=edges,
                               name=f"{system.name} (multiblade, 1/{nb} rev)")
         res = floquet(part, rtol=rtol, resolve=False, warn=False)
         Lt = layout.transform(shift)[0][0]
@@ -297,7 +310,8 @@ def multiblade(target, *, rtol: float = 1e-10, samples: int = 24, **changes) -> 
                                 _modes(system, s, V), res, variation)
 
     period = TWO_PI
-    psys = PeriodicSystem(A_F, period, vectorized=True, name=f"{system.name} (multiblade)")
+    psys = PeriodicSystem(A_F, period, vectorized=True, edges=system.edges or None,
+                          name=f"{system.name} (multiblade)")
     res = floquet(psys, rtol=rtol)
     s = res.exponents
     V = res.eigenvectors

@@ -472,6 +472,10 @@ def build_rotor(case: Case, **changes: Any) -> RotorSystem:
     """
     if changes:
         case = case.with_(**changes)
+    if getattr(getattr(case, "model", None), "air_resonance", False):
+        from .air_resonance import build_air_resonance   # flap, aerodynamics, roll, pitch
+
+        return build_air_resonance(case)
     _check(case, rigid=False)
     if case.model.blade != "rigid":           # elastic blades: their lag coordinates
         from .hub_elastic import build_elastic_rotor
@@ -526,6 +530,10 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
     ``blades.K.lag_damper.c``) are written into the arrays directly (each value was
     validated by the map); any other key rebuilds the case of each point.
     """
+    if getattr(getattr(base, "model", None), "air_resonance", False):
+        from .air_resonance import build_air_resonance_batch
+
+        return build_air_resonance_batch(base, points)
     if isinstance(base, Case) and base.model.blade != "rigid":   # elastic blades: rebuilt
         from .hub_elastic import ElasticParams
 
