@@ -171,11 +171,23 @@ def test_unreachable_thrust_names_flight_C_T():
     with pytest.raises(EquilibriumError) as e:     # a tighter bound
         elastic_lag_equilibrium(bem_case(C_T=0.006), max_pitch=0.05)
     assert e.value.what == "flight.C_T"
-    with pytest.raises(CaseError) as e:            # the perturbation system: trim first
-        fb.analyze(bem_case())
-    assert e.value.field == "flight.C_T" and "operating_case" in str(e.value)
-    res = fb.analyze(elastic_lag_equilibrium(bem_case()).operating_case)
+    # the perturbation system is the trimmed operating point's: fb.analyze trims first
+    # (bitwise the analysis of operating_case); with a structure given (built at some
+    # collective) it cannot, and names the operating point to analyse instead
+    eq = elastic_lag_equilibrium(bem_case())
+    res = fb.analyze(eq.operating_case)
     assert res.status == 0
+    direct = fb.analyze(bem_case())
+    assert direct.case == eq.operating_case
+    np.testing.assert_array_equal(direct.multipliers, res.multipliers)
+    np.testing.assert_array_equal(fb.build_system(bem_case())(0.7),
+                                  fb.build_system(eq.operating_case)(0.7))
+    fz = fb.frozen_azimuth(bem_case(), psi=np.array([0.3]))
+    np.testing.assert_array_equal(
+        fz.roots, fb.frozen_azimuth(eq.operating_case, psi=np.array([0.3])).roots)
+    with pytest.raises(CaseError) as e:
+        fb.analyze(bem_case(), structure=fb.generalized(eq.operating_case))
+    assert e.value.field == "flight.C_T" and "operating_case" in str(e.value)
 
 
 def test_plot_and_cli_trim_of_the_elastic_case(tmp_path, capsys):

@@ -379,7 +379,8 @@ def test_the_elastic_lag_system_of_a_thrust_trim_case_names_the_trimmed_case():
     case = make_case(lag_modes=1, bending_modes=1, torsion_modes=1)
     assert "lag" in fb.generalized(case).kinds
     assert fb.build_system(case).n == 6
+    gs = fb.generalized(case)      # a structure built at the case's own collective
     for f in (fb.build_system, fb.analyze):
         with pytest.raises(CaseError, match="operating_case") as e:
-            f(case.with_(**{"flight.C_T": 0.005}))
+            f(case.with_(**{"flight.C_T": 0.005}), structure=gs)
         assert e.value.field == "flight.C_T"

@@ -253,6 +253,10 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
     from ..engine.floquet import floquet
 
     case = resolve_case(case, mu=mu, kappa=kappa)
+    if structure is None:  # an elastic lag blade on flight.C_T: its trimmed operating point
+        from .elastic_lag_trim import trimmed_case
+
+        case = trimmed_case(case, gauss_points=gauss_points)
     structure = _structure(case, structure)
     asm = _Assembler([case], structure, gauss_points=gauss_points)
     sys = _system(asm, case)

@@ -39,7 +39,9 @@ through dropped terms). The perturbation terms are then evaluated per azimuth ab
 **Thrust trim (``flight.C_T``)**: :mod:`.elastic_lag_trim` (the momentum inflow of the
 target, the collective by the secant method, the structure rebuilt at each collective).
 :func:`lag_terms` builds the perturbation system about a fixed collective: it refuses
-``flight.C_T`` and names :attr:`ElasticLagEquilibrium.operating_case`, the case to analyse.
+``flight.C_T`` and names :attr:`ElasticLagEquilibrium.operating_case`, the case to analyse;
+``fb.analyze``, ``fb.build_system`` and ``fb.frozen_azimuth`` without a given structure
+analyse that case (:func:`.elastic_lag_trim.trimmed_case`).
 """
 
 from __future__ import annotations

@@ -28,7 +28,7 @@ from ..structure import generalized
 from .elastic_lag import ElasticLagEquilibrium, elastic_lag_equilibrium, is_hover
 from .equilibrium_solvers import EquilibriumError
 
-__all__ = ["trim"]
+__all__ = ["trim", "needs_trim", "trimmed_case"]
 
 
 def trim(case: Case, *, gauss_points=None, tol=1e-9, max_points=512, max_pitch=0.5,
@@ -104,3 +104,20 @@ def trim(case: Case, *, gauss_points=None, tol=1e-9, max_points=512, max_pitch=0
                                C_T_target=target, trim_iterations=len(history),
                                trim_history=tuple(history),
                                trim_residual=abs(eq.C_T - target))
+
+
+def needs_trim(case) -> bool:
+    """An elastic blade with lag modes whose ``[flight]`` asks for a thrust ``C_T``."""
+    model, flight = getattr(case, "model", None), getattr(case, "flight", None)
+    return (model is not None and flight is not None and model.blade == "elastic"
+            and model.lag_modes >= 1 and getattr(flight, "C_T", None) is not None)
+
+
+def trimmed_case(case: Case, *, gauss_points=None) -> Case:
+    """``case`` itself, or for an elastic blade with lag modes on ``flight.C_T`` the trimmed
+    operating point (collective and momentum inflow set, ``C_T`` cleared):
+    :attr:`ElasticLagEquilibrium.operating_case`, what ``fb.analyze``,
+    ``fb.build_system`` and ``fb.frozen_azimuth`` analyse for such a case."""
+    if not needs_trim(case):
+        return case
+    return elastic_lag_equilibrium(case, gauss_points=gauss_points).operating_case

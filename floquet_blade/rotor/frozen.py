@@ -163,6 +163,10 @@ def frozen_azimuth(case: Case, mu: float | None = None, kappa: float | None = No
     array([-0.534, -0.759, -0.533, -0.322])
     """
     case = resolve_case(case, mu=mu, kappa=kappa)
+    if structure is None:  # an elastic lag blade on flight.C_T: its trimmed operating point
+        from .elastic_lag_trim import trimmed_case
+
+        case = trimmed_case(case)
     structure = _structure(case, structure)
     if psi is None:
         psi = np.linspace(0.0, TWO_PI, 145)

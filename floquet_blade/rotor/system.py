@@ -197,6 +197,10 @@ def build_system(case: Case, mu: float | None = None, kappa: float | None = None
     if structure is None and getattr(case, "model", None) is not None and case.model.blade == "rigid":
         _structure(case, None)  # the FE's error names what a rigid blade lacks (and build_rotor)
     case = resolve_case(case, mu=mu, kappa=kappa)
+    if structure is None:  # an elastic lag blade on flight.C_T: its trimmed operating point
+        from .elastic_lag_trim import trimmed_case
+
+        case = trimmed_case(case, gauss_points=gauss_points)
     structure = _structure(case, structure)
     asm = _Assembler([case], structure, gauss_points=gauss_points)
     return _system(asm, case)
