@@ -408,8 +408,9 @@ def test_floquet_in_hover_is_the_constant_eigenvalues_and_modes_are_named():
 
 def test_bad_input_names_the_key():
     case = rigid_like(0.1, 0.03, 0.01)
-    with pytest.raises(CaseError) as e:
-        fb.analyze(case.with_(**{"flight.inflow": None, "flight.C_T": 0.005}))
+    with pytest.raises(CaseError) as e:      # a thrust trim with a structure given
+        fb.analyze(case.with_(**{"flight.inflow": None, "flight.C_T": 0.005}),
+                   structure=fb.generalized(case))
     assert e.value.field == "flight.C_T"
     with pytest.raises(CaseError) as e:      # negative thrust: no momentum inflow
         elastic_lag_equilibrium(case.with_(**{"flight.inflow": None, "flight.theta_0": -0.1}))
