@@ -522,6 +522,36 @@ def test_bundled_elastic_lag_case_map_equals_its_points_and_names_the_lag_mode()
     assert np.all(m.max_real_exponent[1] < m.max_real_exponent[0] - 0.03)
 
 
+def test_bundled_elastomeric_variant_has_the_hydraulic_loss_stiffness_at_the_lag_frequency():
+    """cases/ch34_lag_elastomeric.toml: the elastomer of the hydraulic damper's loss
+    stiffness at the elastic blade's first lag frequency (damper off), loss factor 0.5. Its
+    storage stiffness K' > 0 stiffens the hinge: the lag frequency must rise (0.21 -> 0.33
+    per rev in hover), and the lag mode stays damped and named lag."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        hyd, ela = fb.load_case("ch34_lag"), fb.load_case("ch34_lag_elastomeric")
+    gs = fb.generalized(hyd)
+    w = float(gs.frequencies[list(gs.kinds).index("lag")])
+    # the file prints the frequency to 9 digits
+    assert ela.rotor.lag_damper.frequencies[0] == pytest.approx(w, rel=1e-8)
+    dh, de = fb.damper(hyd), fb.damper(ela)
+    K = complex(de.complex_stiffness(w))
+    assert abs(K.imag - dh.c * w) <= (de.fit.max_residual + 1e-8) * abs(K)
+    assert K.real / K.imag == pytest.approx(2.0, rel=1e-8)
+    def lag_mode(res):      # the oscillatory lag mode (the elastomer adds a real root)
+        s = np.asarray(res.exponents)
+        pick = [i for i, k in enumerate(res.mode_kind) if k == "lag" and abs(s[i].imag) > 1e-3]
+        assert pick, res.mode_kind
+        return s[pick[0]]
+
+    rh, re_ = fb.analyze(hyd), fb.analyze(ela)
+    lh, le = lag_mode(rh), lag_mode(re_)
+    assert abs(le.imag) > abs(lh.imag) + 0.05 and le.real < 0 and lh.real < 0
+    assert re_.status == rh.status == 0
+
+
 def test_cli_floquet_of_the_elastic_lag_case(tmp_path, capsys):
     from floquet_blade.cli import main
 
