@@ -205,3 +205,25 @@ def test_plot_and_cli_trim_of_the_elastic_case(tmp_path, capsys):
     assert "trim: theta_0" in out and (tmp_path / "ch34_lag-trim-mu0.png").exists()
     assert main(["trim", "ch34_lag", "--zero-flapping", "--no-plot"]) != 0
     assert "--zero-flapping" in capsys.readouterr().err
+
+
+def test_map_over_the_thrust_trims_each_point():
+    # a map of an elastic lag blade over flight.C_T (and the damper): each point is trimmed
+    # and built on the structure of its own collective, so the map equals fb.analyze of the
+    # points (which trims first) to the map's accuracy: MAP_RTOL = 1e-4 on the
+    # multipliers, Re s to 1e-4 / (2 pi) = 1.6e-5
+    case = bem_case()
+    cts, cs = [0.005, 0.007], [0.0, 300.0]
+    case = case.with_(**{"rotor.lag_damper.model": "viscous", "rotor.lag_damper.c": 0.0})
+    m = fb.stability_map(case, **{"flight.C_T": cts, "rotor.lag_damper.c": cs},
+                         progress=False, workers=1)
+    assert m.shape == (2, 2) and np.all(m.status == "ok")
+    for i, ct in enumerate(cts):
+        for j, c in enumerate(cs):
+            res = fb.analyze(case.with_(**{"flight.C_T": ct, "rotor.lag_damper.c": c}))
+            assert res.case.flight.C_T is None and res.case.flight.theta_0 != 0.1
+            assert m.max_real_exponent[i, j] == pytest.approx(
+                float(res.exponents.real.max()), abs=3e-5)
+    # more thrust, more collective: the points were trimmed apart
+    th = [fb.elastic_lag_equilibrium(case.with_(**{"flight.C_T": ct})).theta_0 for ct in cts]
+    assert th[1] > th[0] + 0.01

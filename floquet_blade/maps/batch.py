@@ -46,7 +46,7 @@ def _group_key(spec: _Spec, point: Mapping[str, Any]) -> tuple:
     """Points with equal keys share structure and ``mu``: one ``build_batch`` builds them."""
     if not spec.is_case or spec.is_rotor:  # a rotor on its hub: every point in one batch
         return ()
-    if spec.is_flap_lag:  # each point its own equilibrium and reversed-flow edges
+    if spec.is_flap_lag or spec.needs_trim:  # each point its own equilibrium (and structure)
         return tuple(sorted((k, str(v)) for k, v in point.items()))
     return tuple((name, point[name]) for name in spec.names if _shared(name))
 
@@ -111,9 +111,16 @@ def _case_group(case, points: list[dict], spec: _Spec) -> _System:
         return _System(rb.A_batch, rb.n, rb.period, rb.edges, size=len(points),
                        subset=lambda ms: _case_group(case, [points[i] for i in ms], spec))
 
-    struct, _ = _split(spec, points[0]) if points else ({}, {})
-    base = case.with_(**struct) if struct else case
-    aero_points = [_split(spec, p)[1] for p in points]
+    if spec.needs_trim:  # an elastic lag blade on C_T: trimmed point, its own structure
+        from ..rotor.elastic_lag_trim import trimmed_case
+
+        if len(points) != 1:
+            raise ValueError("one point per trimmed group")  # _group_key keeps them apart
+        base, aero_points = trimmed_case(case.with_(**points[0])), [{}]
+    else:
+        struct, _ = _split(spec, points[0]) if points else ({}, {})
+        base = case.with_(**struct) if struct else case
+        aero_points = [_split(spec, p)[1] for p in points]
     kw = {"steps": spec.steps} if spec.steps is not None else {}
     bb = model.build_batch(base, aero_points, **kw)
     if isinstance(bb, tuple):  # (A_batch, n, edges) form of the contract

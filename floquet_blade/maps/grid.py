@@ -184,6 +184,18 @@ class _Spec:
             self.target.model.blade == "rigid"
 
     @property
+    def needs_trim(self) -> bool:
+        """An elastic blade with lag modes trimmed to a thrust (``flight.C_T`` in the case or
+        on an axis): each point is trimmed and built on its own structure (the collective
+        enters the structure; ``rotor/elastic_lag_trim.py``)."""
+        if not self.is_case or self.target.hub is not None:
+            return False
+        m = self.target.model
+        return m.blade == "elastic" and m.lag_modes >= 1 and (
+            self.target.flight.C_T is not None or "flight.C_T" in self.names
+            or "C_T" in self.names)
+
+    @property
     def is_case(self) -> bool:
         from ..case.data import Case
 
