@@ -31,3 +31,24 @@ def refuse_rigid(case, command: str) -> None:
              else "floquet-blade floquet, trim or map (the rigid flap-lag blade)")
     raise CaseError("model.blade", "rigid", f"'{command}' analyses the finite-element blade; "
                     f"this rigid-blade case is analysed by {where}")
+
+
+def save_plot(make_figure, out, filename: str, *, announce: bool = True):
+    """Draw ``make_figure()`` off-screen (Agg), write it to ``out/filename`` (the folder is
+    made if needed) at 120 dpi, close it and return the path (printed unless told not to)."""
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / filename
+    fig = make_figure()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    if announce:
+        print(f"wrote {path}")
+    return path

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import add_plot_options
+from ._common import add_plot_options, save_plot
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -55,17 +55,8 @@ def run(args: argparse.Namespace) -> int:
     diagram = coleman(case, omega)
     print(diagram.table())
     if not args.no_plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        path = out / f"{case.name}-coleman.png"
-        fig = diagram.plot()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
+        path = save_plot(diagram.plot, out, f"{case.name}-coleman.png", announce=False)
         rows = ["omega_rad_s,mode,frequency_rad_s,re_s_per_s,damping_ratio,hub_share"]
         for w, r in zip(diagram.omega, diagram.results):
             for m in r.modes:

@@ -27,10 +27,9 @@ rigid blade and are refused there; ``--floquet`` analyses the trimmed operating 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from ..errors import InputError
-from ._common import add_plot_options
+from ._common import add_plot_options, save_plot
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -98,18 +97,7 @@ def run(args: argparse.Namespace) -> int:
         res = eq.floquet(warn=False)
         print(res.summary())
     if not args.no_plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        path = out / f"{case.name}-trim-mu{eq.flight.mu:g}.png"
-        fig = eq.plot()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        print(f"wrote {path}")
+        save_plot(eq.plot, args.out, f"{case.name}-trim-mu{eq.flight.mu:g}.png")
     return 0
 
 
@@ -132,16 +120,5 @@ def _run_elastic(case, args: argparse.Namespace) -> int:
 
         print(analyze(eq.operating_case).table())
     if not args.no_plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        path = out / f"{case.name}-trim-mu{case.mu:g}.png"
-        fig = eq.plot()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        print(f"wrote {path}")
+        save_plot(eq.plot, args.out, f"{case.name}-trim-mu{case.mu:g}.png")
     return 0
