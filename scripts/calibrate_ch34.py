@@ -1,7 +1,7 @@
 """Calibrate the CH-34 blade case (``cases/ch34.toml``) and compare it with CR-2379.
 
 The CH-34 (H-34, S-58) rotor-level data are published (NASA TN D-4632, in
-``../shared/reference/README.md``): R = 8.534 m, e = 0.3048 m, c = 0.4167 m, 4 blades,
+``docs/reference-data.md``): R = 8.534 m, e = 0.3048 m, c = 0.4167 m, 4 blades,
 flap inertia about the hinge 1714 kg m^2 and mass moment 313 kg m, which a uniform
 m = 9.23 kg/m fits; CR-2379 uses Omega = 23.1 rad/s. The spanwise stiffnesses, the
 torsional inertia distribution and the root springs are not published (CR-2379 Table 1 is

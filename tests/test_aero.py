@@ -1,10 +1,10 @@
-"""Periodic aerodynamic matrices (MODEL.md section 4) against independent truths.
+"""Periodic aerodynamic matrices (docs/model.md section 4) against independent truths.
 
-Truths used: the closed-form rigid-flap equation of MODEL.md section 4 (exact identity),
+Truths used: the closed-form rigid-flap equation of docs/model.md section 4 (exact identity),
 closed-form spanwise integrals of the strip loads for rigid flap / rigid pitch shapes
 (polynomials integrated by numpy.polynomial, split by hand at the reversed-flow radius),
 and an adaptive quadrature (scipy.integrate.quad_vec) of the strip loads written out term
-by term from MODEL.md for the finite-element shapes.
+by term from docs/model.md for the finite-element shapes.
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def _switches(aero):
 
 
 # ---------------------------------------------------------------------------------------
-# rigid-flap limit: the exact equation of MODEL.md section 4
+# rigid-flap limit: the exact equation of docs/model.md section 4
 # ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("mu", [0.0, 0.3, 0.8, 1.6])
 def test_rigid_flap_limit_coefficients_exact(mu):
@@ -192,10 +192,10 @@ def test_hover_matrices_constant_in_azimuth():
 
 
 # ---------------------------------------------------------------------------------------
-# full matrices for the finite-element shapes, against adaptive quadrature of MODEL.md
+# full matrices for the finite-element shapes, against adaptive quadrature of docs/model.md
 # ---------------------------------------------------------------------------------------
 def _strip_matrices_reference(case, structure, mu, psi, x_ea, kinks=()):
-    """(M_a, C_a, K_a) at one azimuth by quad_vec of the MODEL.md loads, term by term.
+    """(M_a, C_a, K_a) at one azimuth by quad_vec of the docs/model.md loads, term by term.
 
     ``x_ea`` is a number or a function of ``r`` (a spanwise elastic axis); ``kinks`` are
     extra radii where the integrand is not smooth (split points of the quadrature)."""
@@ -289,7 +289,7 @@ def test_fe_shapes_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea, 
 def test_spanwise_x_ea_against_adaptive_quadrature(fe_structure, mu, psi_deg, x_ea_table,
                                                    switches):
     """A spanwise elastic axis x_ea(r) (linear, or piecewise linear with a kink at a
-    station): the matrices against quad_vec of MODEL.md section 4's loads with x_ea(r) put
+    station): the matrices against quad_vec of docs/model.md section 4's loads with x_ea(r) put
     into a_h, s_sigma and e_sigma at every radius. Same tolerance as the scalar test (the
     4-point Gauss rule on each element is exact to degree 7; the integrands reach degree 8
     with the taper, so agreement is to round-off of a nearly exact rule, not bitwise)."""
@@ -421,7 +421,7 @@ def test_ch34_trends_reported_by_ja():
 # ---------------------------------------------------------------------------------------
 def _rigid_closed_form(case, mu, psi, chord, x_ea, e):
     """``(C_a, K_a)`` (2 x 2) of a rigid flap ``h = r - e`` and rigid pitch ``th = 1`` at one
-    azimuth: the MODEL.md section 4 loads with a linear chord ``chord`` and a linear elastic
+    azimuth: the docs/model.md section 4 loads with a linear chord ``chord`` and a linear elastic
     axis ``x_ea`` (Polynomials in ``r``), integrated exactly on each side of ``r*``."""
     a = case.aero
     r0, r1 = max(e, case.blade.root_cutout), a.tip_loss * R

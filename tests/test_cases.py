@@ -557,7 +557,7 @@ def test_uniform_case_is_ch34_sized():
     # Lock number "about 9.3" (Prouty, reference README section 1): within 5 %.
     assert _lock_number(case) == pytest.approx(9.3, rel=0.05)
     # First uniform clamped-free torsion frequency, omega^2 = (pi / 2L)^2 GJ / I_theta
-    # + Omega^2 (propeller moment, MODEL.md section 2), near CR-2379 Table 2's 173.6 rad/s.
+    # + Omega^2 (propeller moment, docs/model.md section 2), near CR-2379 Table 2's 173.6 rad/s.
     length = ro.radius - ro.hinge_offset
     w_t = math.sqrt((math.pi / (2 * length)) ** 2 * b.GJ / b.I_theta + ro.omega ** 2)
     assert w_t == pytest.approx(173.6, rel=0.01)

@@ -241,7 +241,7 @@ def test_forward_flight_rigid_flap_limit():
     # theta = lambda = c_d0 = 0, no precone: the equilibrium is beta = zeta = 0 at every mu,
     # and about it flap and lag decouple exactly (no pitch, no downwash: the in-plane load
     # and the lag-to-flap load have zero partials). The flap perturbation is then the classic
-    # rigid flapping equation (MODEL.md's rigid-flap limit)
+    # rigid flapping equation (docs/model.md's rigid-flap limit)
     #   beta'' + gamma/8 (1 + 4/3 mu sin psi) beta' + (1 + gamma/8 (4/3 mu cos psi
     #                                                 + mu^2 sin 2 psi)) beta = 0
     # (nu_beta = 1, no reversed flow: the classic form), the lag mode stays at +-i nu_zeta.

@@ -226,7 +226,7 @@ def test_hover_flap_exponents(gamma, p):
 
 
 def forward_flight_flap(mu=0.3, gamma=12.0):
-    # MODEL.md section 4 (no reversed flow): beta'' + gamma/8 (1 + 4/3 mu sin psi) beta'
+    # docs/model.md section 4 (no reversed flow): beta'' + gamma/8 (1 + 4/3 mu sin psi) beta'
     # + (1 + gamma/8 (4/3 mu cos psi + mu^2 sin 2 psi)) beta = 0
     def A(psi):
         return np.array(

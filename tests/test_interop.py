@@ -13,7 +13,7 @@ from floquet_blade.engine.interop import frozen_statespace, monodromy_statespace
 
 
 def flap(gamma=12.0, p=1.0, mu=0.0):
-    # rigid flap in forward flight (MODEL.md section 4, no reversed flow):
+    # rigid flap in forward flight (docs/model.md section 4, no reversed flow):
     # beta'' + gamma/8 (1 + 4/3 mu sin psi) beta' + (p^2 + gamma/8 (4/3 mu cos psi + mu^2 sin 2 psi)) beta = 0
     def A(psi):
         c = gamma / 8 * (1 + 4 / 3 * mu * np.sin(psi))

@@ -1,6 +1,6 @@
 """The blade's periodic system and its Floquet analysis against independent truths.
 
-Truths: the analytic rigid-flap equation of MODEL.md section 4 integrated directly with
+Truths: the analytic rigid-flap equation of docs/model.md section 4 integrated directly with
 scipy's DOP853 (rtol 1e-12); Liouville's formula (sum of the real parts of the exponents
 = mean trace of A = -gamma/8 per rev for the rigid flap without reversed flow); the
 constant-coefficient eigenvalues in hover; the time-domain response (fb.simulate); and

@@ -100,7 +100,7 @@ def test_ja21_coupling_ratio_on_ch34_follows_ja():
     JA 21 as the seed writes it, ``eta = -(R11 + s S11) / (a_T s^2 + (b_T + p11) s + g_T
     + q11)``: (i) it is the same number built from the named coefficients of
     ``fb.aero_coefficients`` and the structural diagonal; (ii) it is exactly zero wherever
-    the flow is forward on the whole lifting span (R11 = S11 = 0 there, MODEL.md section 4);
+    the flow is forward on the whole lifting span (R11 = S11 = 0 there, docs/model.md section 4);
     (iii) JA reports the coupling ratio largest near psi = 270 deg (reference README,
     qualitative: the seed's figure is not readable numerically)."""
     case = fb.load_case("ch34")

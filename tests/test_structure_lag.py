@@ -81,7 +81,7 @@ def rigid_lag_case(EI_lag, e=0.4, e_l=None, kz=3e4, Mt=2.0, x=0.0, twist=0.0):
 def test_rigid_lag_frequency(e_l):
     """A rigid blade on a lag hinge at e_l with a spring k_zeta and a tip mass:
     nu_zeta^2 = e_l S_b / I_b + k_zeta / (I_b Omega^2), S_b and I_b about the lag hinge
-    (MODEL.md section 7). As for the flap (tests/test_structure_modes.py) the rigid limit
+    (docs/lag.md and docs/structure.md, in-plane bending). As for the flap (tests/test_structure_modes.py) the rigid limit
     is not an eigenproblem with a huge EI_lag: the strain-free mode v = r - e_l (zero
     inboard of the hinge) lies in the FE space and its FE Rayleigh quotient is the rigid
     value exactly; the FE root of a finite EI_lag lies below it by c / EI_lag."""

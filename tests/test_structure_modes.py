@@ -83,7 +83,7 @@ def test_pitch_spring_root():
     np.testing.assert_allclose(res.frequencies, np.array(b) * np.sqrt(GJ / I), rtol=1e-3)
 
 
-# Wright, Smith, Thresher & Wang, J. Appl. Mech. 1982 (../shared/reference/README.md, sec. 3):
+# Wright, Smith, Thresher & Wang, J. Appl. Mech. 1982 (docs/reference-data.md):
 # uniform rotating cantilever, units sqrt(EI/(m L^4)); the table has 5 significant digits.
 WRIGHT = [(0, 3.5160, 22.0345), (1, 3.6816, 22.1810), (2, 4.1373, 22.6149), (3, 4.7973, 23.3203),
           (4, 5.5850, 24.2734), (5, 6.4495, 25.4461), (6, 7.3604, 26.8091), (8, 9.2568, 29.9954),
@@ -236,7 +236,7 @@ def test_fan_series_keep_their_kind_through_a_bending_torsion_crossing():
 def test_rigid_flap_stays_at_one_per_rev_with_a_centre_of_mass_offset(formulation):
     """Hinged at the axis, (w, theta) = (r, 0) solves the coupled equations at omega = Omega
     for any x_theta(r): the torsion equation's inertial coupling -omega^2 m x_theta r and
-    the centrifugal one +Omega^2 m r x_theta w' cancel (MODEL.md's sign of the
+    the centrifugal one +Omega^2 m r x_theta w' cancel (docs/model.md's sign of the
     Omega^2 m r x_theta theta w' term; the opposite sign would leave 2 Omega^2 m x_theta r)."""
     case = make_case({"radius": 7.0, "root": "hinged", "omega": 25.0},
                      {"mass": (12.0, 9.0, 7.0), "EI": (3e5, 1e5, 4e4), "GJ": 5e4,

@@ -3,7 +3,7 @@
 The truth for each point is ``fb.analyze`` of the same case at that point (its own,
 unbatched Floquet integration with the same method and step count); agreement to 1e-9
 relative is what two orderings of the same floating-point products support. The
-Houbolt-Brooks check compares with the structure's critical eccentricity (MODEL.md section
+Houbolt-Brooks check compares with the structure's critical eccentricity (docs/model.md section
 6, CR-2379 Eqs. 18-21): beyond it the Houbolt-Brooks generalized mass is indefinite, so a
 divergent (real, growing) solution appears, while the second-order formulation has no such
 limit.
@@ -210,7 +210,7 @@ def test_hover_row_equals_constant_coefficient_eigenvalues(case):
 
 
 def test_rigid_flap_map_against_the_analytic_flap_equation():
-    # MODEL.md section 4: the bundled rigid_flap case (e = 0, no reversed flow, no
+    # docs/model.md section 4: the bundled rigid_flap case (e = 0, no reversed flow, no
     # non-circulatory terms) obeys beta'' + g/8 (1 + 4/3 mu sin psi) beta'
     # + (1 + g/8 (4/3 mu cos psi + mu^2 sin 2 psi)) beta = 0. Its [Q] is integrated here
     # directly with DOP853 (rtol 1e-12); the map at rtol = 1e-9 agrees to 1e-8 (the
