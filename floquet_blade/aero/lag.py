@@ -96,6 +96,61 @@ class LagAero:
         self.model = AeroModel(case, structure, gauss_points=gauss_points)
         self.n = len(structure.kinds)
         self._full = None                  # int_e^r_k g_i' g_j' ds at the nodes (tilt)
+        self._table = None                 # shapes at the unsplit intervals' Gauss nodes
+        self._inner_fixed = None           # int_e^r g_i' g_j' ds at those nodes
+
+    # -- the shapes at the quadrature nodes, cached --------------------------------------
+    def _fixed_nodes(self) -> tuple[np.ndarray, dict]:
+        """The Gauss nodes of the unsplit intervals between the breaks (sorted) and the
+        five shape arrays there: every azimuth's nodes are these but for the interval that
+        holds the reversed-flow radius, computed by the same formula, so bitwise equal."""
+        if self._table is None:
+            r, _ = self.model.nodes(0.0, np.array([0.0]))   # r* = r0: the unsplit intervals
+            xf = np.unique(r.ravel())
+            h, dh, th = (np.asarray(x, float) for x in self.structure.shapes(xf))
+            g, dg = (np.asarray(x, float) for x in self.structure.lag_shapes(xf))
+            self._table = (xf, dict(h=h, dh=dh, th=th, g=g, dg=dg))
+        return self._table
+
+    def _lookup(self, rr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For flat radii ``rr``: the index into the fixed nodes and whether it matches
+        exactly."""
+        xf, _ = self._fixed_nodes()
+        k = np.clip(np.searchsorted(xf, rr), 0, xf.size - 1)
+        return k, xf[k] == rr
+
+    def shapes_at(self, r: np.ndarray) -> dict:
+        """``h, dh, th, g, dg`` at nodes ``r`` (any shape): arrays ``(n, *r.shape)``, the
+        fixed nodes' from the table, the others (the split interval's) evaluated."""
+        r = np.asarray(r, dtype=float)
+        rr = r.ravel()
+        _, tab = self._fixed_nodes()
+        k, hit = self._lookup(rr)
+        out = {key: v[:, k] for key, v in tab.items()}
+        miss = np.flatnonzero(~hit)
+        if miss.size:
+            h, dh, th = (np.asarray(x, float) for x in self.structure.shapes(rr[miss]))
+            g, dg = (np.asarray(x, float) for x in self.structure.lag_shapes(rr[miss]))
+            for key, v in zip(("h", "dh", "th", "g", "dg"), (h, dh, th, g, dg)):
+                out[key][:, miss] = v
+        return {key: v.reshape((self.n,) + r.shape) for key, v in out.items()}
+
+    def inner_at(self, r: np.ndarray) -> np.ndarray:
+        """``int_e^r g_i' g_j' ds`` at nodes ``r`` (any shape): ``(n, n, *r.shape)``, the
+        fixed nodes' tabulated once."""
+        r = np.asarray(r, dtype=float)
+        rr = r.ravel()
+        if self._full is None:
+            self._full = _inner_table(self.structure)
+        if self._inner_fixed is None:
+            xf, _ = self._fixed_nodes()
+            self._inner_fixed = _inner_lag(self.structure, xf, self._full)
+        k, hit = self._lookup(rr)
+        out = self._inner_fixed[:, :, k]
+        miss = np.flatnonzero(~hit)
+        if miss.size:
+            out[:, :, miss] = _inner_lag(self.structure, rr[miss], self._full)
+        return out.reshape((self.n, self.n) + r.shape)
 
     # -- what the section sees -----------------------------------------------------------
     def pitch(self, r: np.ndarray, psi: np.ndarray) -> np.ndarray:
@@ -134,8 +189,8 @@ class LagAero:
         r, w = self.nodes(psi)
         m, K = r.shape
         n = self.n
-        h, dh, th = (np.asarray(x, float).reshape(n, m, K) for x in self.structure.shapes(r.ravel()))
-        g, dg = (np.asarray(x, float).reshape(n, m, K) for x in self.structure.lag_shapes(r.ravel()))
+        sh = self.shapes_at(r)
+        h, dh, th = sh["h"], sh["dh"], sh["th"]
         q0 = np.broadcast_to(np.asarray(op.q0, float), (m, n))
         q0d = np.broadcast_to(np.asarray(op.q0_dot, float), (m, n))
         UT = Om * (r + cs.mu * R * np.sin(psi)[:, None])
@@ -150,7 +205,7 @@ class LagAero:
         factor = 0.5 * a.rho * a.lift_slope * c
         theta = self.pitch(r, psi) + th_el
         return dict(r=r, w=w, UT=UT, UP0=UP0, theta=theta, sigma=sigma, factor=factor, e=e,
-                    s=s, V=V, w0p=w0p), dict(h=h, dh=dh, th=th, g=g, dg=dg)
+                    s=s, V=V, w0p=w0p), sh
 
     def steady_loads(self, psi, op: OperatingPoint):
         """``(F_z0, F_x0, M_0)`` per unit span at the nodes (N/m, N/m, N m/m) and the node
@@ -192,8 +247,11 @@ class LagAero:
         h, dh, th, g, dg = (sh[k] for k in ("h", "dh", "th", "g", "dg"))
         L = h + e[None] * th                               # flap + torsion rows
 
-        def integ(left, weight, right):
-            return np.einsum("imk,mk,jmk->mij", left, qa * weight, right)
+        tr = {id(x): np.moveaxis(x, 0, 1) for x in (h, dh, th, g, dg, L)}   # (m, n, K)
+
+        def integ(left, weight, right):      # int left_i weight right_j: batched matmul
+            lt, rt = tr[id(left)], tr[id(right)]
+            return (lt * (qa * weight)[:, None, :]) @ rt.transpose(0, 2, 1)
 
         C = (integ(g, p.dFx_dUT, g) + integ(g, p.dFx_dUP, h) - integ(g, p.dFx_dUP * s, th)
              - integ(L, p.dFz_dUT, g))
@@ -263,11 +321,11 @@ class LagAero:
         r, w, w0p = st["r"], st["w"], st["w0p"]
         if not np.any(w0p):
             return np.zeros((r.shape[0], self.n, self.n))
-        if getattr(self, "_full", None) is None:
-            self._full = _inner_table(self.structure)
-        inner = _inner_lag(self.structure, r.ravel(), self._full).reshape(self.n, self.n,
-                                                                          *r.shape)
-        return np.einsum("ijmk,mk->mij", inner, w * Fz * w0p)
+        inner = self.inner_at(r)
+        m = r.shape[0]
+        wt = (w * Fz * w0p)                                  # (m, K)
+        return (inner.reshape(self.n * self.n, m, -1).transpose(1, 0, 2)
+                @ wt[:, :, None]).reshape(m, self.n, self.n)
 
 
 def _inner_table(structure) -> np.ndarray:
