@@ -247,11 +247,9 @@ class LagAero:
         h, dh, th, g, dg = (sh[k] for k in ("h", "dh", "th", "g", "dg"))
         L = h + e[None] * th                               # flap + torsion rows
 
-        tr = {id(x): np.moveaxis(x, 0, 1) for x in (h, dh, th, g, dg, L)}   # (m, n, K)
 
-        def integ(left, weight, right):      # int left_i weight right_j: batched matmul
-            lt, rt = tr[id(left)], tr[id(right)]
-            return (lt * (qa * weight)[:, None, :]) @ rt.transpose(0, 2, 1)
+        def integ(left, weight, right):
+            return self._integ(left, qa * weight, right)
 
         C = (integ(g, p.dFx_dUT, g) + integ(g, p.dFx_dUP, h) - integ(g, p.dFx_dUP * s, th)
              - integ(L, p.dFz_dUT, g))
@@ -264,6 +262,13 @@ class LagAero:
             Cb, Kb = self.boundary(psi, op)
             C, K = C - Cb, K - Kb
         return C, K
+
+    @staticmethod
+    def _integ(left: np.ndarray, weight: np.ndarray, right: np.ndarray) -> np.ndarray:
+        """``sum_k left[i, m, k] weight[m, k] right[j, m, k]``, ``(m, n, n)``: one batched
+        matrix product per azimuth."""
+        return ((np.moveaxis(left, 0, 1) * weight[:, None, :])
+                @ np.moveaxis(right, 0, 1).transpose(0, 2, 1))
 
     def boundary(self, psi, op: OperatingPoint) -> tuple[np.ndarray, np.ndarray]:
         """The reversed-flow boundary's (Leibniz) term ``(C_b, K_b)``, ``(m, n, n)``.
