@@ -367,23 +367,37 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
         D = law.D if law is not None else 0.0
         nd = 0 if law is None else law.states
 
+        grid: dict = {}                      # per level N: what the inflow leaves alone
+
+        def fixed(N):
+            if N not in grid:
+                psi = 2.0 * np.pi * np.arange(N) / N
+                _, Ca, Ka = am.matrices(mu=case.mu, psi=psi)
+                Dm = _diff_matrix(N)
+                grid[N] = (psi, Cs + Ca, Ks + Ka, Dm, Om ** 2 * np.kron(Dm @ Dm, Mt))
+            return grid[N]
+
         def level(lam, N):
-            psi = 2.0 * np.pi * np.arange(N) / N
+            psi, CsCa, KsKa, Dm, M2 = fixed(N)
             zero = np.zeros((N, n))
             op = OperatingPoint(inflow=lam, q0=zero, q0_dot=zero)
-            _, Ca, Ka = am.matrices(mu=case.mu, psi=psi)
             Cl, Kl = la.matrices(psi, op, tilt=False)
-            C = Cs + Ca + Cl + E * P
-            K = Ks + Ka + Kl + D * P
+            C = CsCa + Cl + E * P
+            K = KsKa + Kl + D * P
             Q = la.generalized_loads(psi, op)                     # (N, n)
-            Dm = _diff_matrix(N)
             S = n + nd
-            A = np.zeros((N * S, N * S))
             b = np.zeros(N * S)
             qi = (np.arange(N)[:, None] * S + np.arange(n)).ravel()
             # (blockdiag(C_k) kron(D, I))[k i, l j] = C_k[i, j] D[k, l]
-            CD = np.einsum("kij,kl->kilj", C, Dm).reshape(N * n, N * n)
-            A[np.ix_(qi, qi)] = Om ** 2 * np.kron(Dm @ Dm, Mt) + Om * CD + _blockdiag(K)
+            Aqq = Om * np.einsum("kij,kl->kilj", C, Dm).reshape(N * n, N * n)
+            Aqq += M2                        # Om^2 kron(D^2, M) + Om CD + blockdiag(K)
+            for k in range(N):
+                Aqq[k * n:(k + 1) * n, k * n:(k + 1) * n] += K[k]
+            if nd:
+                A = np.zeros((N * S, N * S))
+                A[np.ix_(qi, qi)] = Aqq
+            else:
+                A = Aqq
             b[qi] = Q.ravel()
             if nd:
                 ai = (np.arange(N)[:, None] * S + n + np.arange(nd)).ravel()
@@ -482,14 +496,6 @@ def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
     raise CaseError("flight.inflow", None,
                     "a uniform inflow: the momentum inflow of the blade's own thrust did not "
                     f"converge (C_T at zero inflow {a:.4g}, mu = {mu:g})")
-
-
-def _blockdiag(blocks: np.ndarray) -> np.ndarray:
-    N, n, _ = blocks.shape
-    out = np.zeros((N * n, N * n))
-    for k in range(N):
-        out[k * n:(k + 1) * n, k * n:(k + 1) * n] = blocks[k]
-    return out
 
 
 def _solve(K, Q, case):
