@@ -225,10 +225,52 @@ def _mode_vector(res, k: int, mult: np.ndarray) -> np.ndarray:
     return V[:, int(np.argmin(np.abs(w - mult[k])))]
 
 
+def _fill_arrays(rec, pairs) -> list | None:
+    """The array part of :func:`_fill_all` for results of one state count, vectorized
+    across them (each row as the per-point path gives it: ``max`` and ``argmax`` act row by
+    row); ``None`` when the results do not stack (the per-point path records them)."""
+    try:
+        mult = np.stack([np.asarray(r.multipliers, dtype=complex).ravel() for _, r in pairs])
+        expo = np.stack([np.asarray(r.exponents, dtype=complex).ravel() for _, r in pairs])
+    except Exception:  # noqa: BLE001 - mixed shapes or odd results: one by one
+        return None
+    if mult.shape != expo.shape or mult.shape[1] == 0:
+        return None
+    js = np.fromiter((j for j, _ in pairs), dtype=np.int64, count=len(pairs))
+    P, n = mult.shape
+    ks = np.argmax(expo.real, axis=-1)
+    top = expo[np.arange(P), ks]
+    rec["n"][js] = n
+    rec["steps"][js] = [int(getattr(r, "steps", 0) or 0) for _, r in pairs]
+    rec["multipliers"][js, :n] = mult
+    rec["spectral_radius"][js] = np.max(np.abs(mult), axis=-1)
+    rec["max_real_exponent"][js] = top.real
+    rec["frequency"][js] = np.abs(top.imag)
+    for (j, res) in pairs:
+        status = getattr(res, "status", 0)
+        ok = status in (0, "ok")
+        rec["status"][j] = "ok" if ok else "inaccurate"
+        msg = getattr(res, "message", "") or ""
+        if not ok and msg:
+            rec["error"][j] = str(msg)
+    return [(res, int(k), m) for (_, res), k, m in zip(pairs, ks, mult)]
+
+
 def _fill_all(rec, pairs, kinds, nmax: int, weights=None) -> None:
     """Record the results ``pairs = [(j, res), ...]`` of a batch; the mode kinds of all of
     them in one vectorized call."""
     vecs = []
+    done = _fill_arrays(rec, pairs) if pairs else None
+    if done is not None:
+        if kinds is None:  # no mode kinds to find (a rotor on its hub)
+            return
+        for (j, _), (res, k, mult) in zip(pairs, done):
+            try:
+                vecs.append((j, _mode_vector(res, k, mult)))
+            except Exception as exc:  # noqa: BLE001 - the multipliers are still valid
+                rec["kind"][j] = ""
+                rec["error"][j] = f"mode kind not determined: {_error_text(exc)}"
+        pairs = []
     for j, res in pairs:
         try:
             mult = np.asarray(res.multipliers, dtype=complex).ravel()
@@ -339,7 +381,7 @@ def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndar
     P = indices.size
     rec = _empty_record(P, nmax)
     rec["index"] = indices
-    points = [spec.point(i) for i in indices]
+    points = spec.points(indices)
     local = list(range(P))
     if spec.is_case:
         groups: dict[tuple, list[int]] = {}

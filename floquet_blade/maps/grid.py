@@ -205,6 +205,17 @@ class _Spec:
         idx = np.unravel_index(int(flat), self.shape)
         return {n: _scalar(v[i]) for n, v, i in zip(self.names, self.values, idx)}
 
+    def points(self, flat: np.ndarray) -> list[dict[str, Any]]:
+        """``[self.point(i) for i in flat]``, the index arithmetic vectorized (the same
+        plain Python values: ``tolist`` converts as ``item`` does)."""
+        flat = np.asarray(flat, dtype=np.int64).ravel()
+        if flat.size == 0:
+            return []
+        idx = np.unravel_index(flat, self.shape)
+        cols = [np.asarray(v)[i].tolist() for v, i in zip(self.values, idx)]
+        names = self.names
+        return [dict(zip(names, row)) for row in zip(*cols)]
+
     def floquet_kwargs(self) -> dict[str, Any]:
         kw: dict[str, Any] = {}
         if self.method is not None:
