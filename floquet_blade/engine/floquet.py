@@ -602,36 +602,41 @@ def _finish_group(*, method, period, t0, grid, Q, lam, V, used, trace_int, chang
     bad_lres = lres > rtol_check * max(1.0, n)
     steps = grid.size - 1 if grid is not None else 0
     out = []
+    # the per-result scalars as Python values at once (what float()/bool() of each gives)
+    changes, estimates = np.asarray(change, float).tolist(), np.asarray(estimate, float).tolist()
+    lres_l, trace_l = lres.tolist(), np.asarray(trace_int, float).tolist()
+    finite_l, Q_finite_l, bad_l = finite.tolist(), Q_finite.tolist(), bad_lres.tolist()
+    used_l = np.asarray(used, bool).tolist()
     for i in range(P):
         lam_i, s_i, s0_i = lam[i], s[i], s0[i]
-        ch, est = _opt(change[i]), _opt(estimate[i])
+        ch, est = _opt(changes[i]), _opt(estimates[i])
         problems = []
-        if not finite[i] and Q_finite[i]:
+        if not finite_l[i] and Q_finite_l[i]:
             lam_i = np.where(np.isfinite(lam_i), lam_i, np.inf + 0j)  # unknown: never "stable"
             problems.append("the eigenvalues of the transition matrix could not be computed")
-        if not Q_finite[i]:
+        if not Q_finite_l[i]:
             lam_i = np.full_like(lam_i, np.inf + 0j)
             s_i = s0_i = np.full_like(s_i, np.inf + 0j)
             problems.append(_OVERFLOW)
         elif est is not None and est > rtol_check:
             problems.append(f"estimated relative error of [Q] {est:.2e} (it changed by "
                             f"{ch:.2e} between the last two step counts); increase steps")
-        if bad_lres[i]:
-            problems.append(f"Liouville residual |ln det Q - int tr A| = {lres[i]:.2e}")
+        if bad_l[i]:
+            problems.append(f"Liouville residual |ln det Q - int tr A| = {lres_l[i]:.2e}")
         if problems:
             message = "; ".join(problems)
         elif est is not None:
-            message = f"checks passed (error estimate {est:.1e}, Liouville {lres[i]:.1e})"
+            message = f"checks passed (error estimate {est:.1e}, Liouville {lres_l[i]:.1e})"
         else:
-            message = f"checks passed (Liouville {lres[i]:.1e})"
-        keep = resolved is not None and finite[i]
+            message = f"checks passed (Liouville {lres_l[i]:.1e})"
+        keep = resolved is not None and finite_l[i]
         out.append(FloquetResult(
             system=None, method=method, steps=steps, t0=t0, period=period, monodromy=Q[i],
             multipliers=lam_i, exponents=s_i, exponents_principal=s0_i, eigenvectors=V[i],
             exponent_rule=(rule or RULE) if keep else _PRINCIPAL, refinement_error=ch,
-            error_estimate=est, liouville_residual=float(lres[i]),
-            trace_integral=float(trace_int[i]), status=1 if problems else 0, message=message,
-            nfev=nfev, elapsed=elapsed, used_schur=bool(used[i]),
+            error_estimate=est, liouville_residual=lres_l[i],
+            trace_integral=trace_l[i], status=1 if problems else 0, message=message,
+            nfev=nfev, elapsed=elapsed, used_schur=used_l[i],
             mode_mean_square=ms[i] if keep else None))
     return out
 

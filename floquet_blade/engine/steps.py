@@ -153,9 +153,10 @@ def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: f
     spec[:, 0] = const
     rows = np.nonzero(varies.ravel())[0]
     if rows.size:
-        series = np.swapaxes(flat, 1, 2).reshape(P * flat.shape[-1], m)[rows]
-        mag = np.abs(np.fft.rfft(series, axis=-1))                           # (rows, H)
         owner = rows // flat.shape[-1]
+        # the varying entries' series, gathered in one copy (rows, m), C-contiguous
+        series = flat[owner, :, rows % flat.shape[-1]]
+        mag = np.abs(np.fft.rfft(series, axis=-1))                           # (rows, H)
         starts = np.r_[0, np.nonzero(np.diff(owner))[0] + 1]
         spec[owner[starts]] = np.maximum(spec[owner[starts]],
                                          np.maximum.reduceat(mag, starts, axis=0))
