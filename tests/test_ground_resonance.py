@@ -273,6 +273,23 @@ def test_map_batch_writes_the_same_rotors_as_rebuilt_cases():
     assert np.array_equal(fast, slow)
 
 
+@pytest.mark.parametrize("mixed", [False, True])
+def test_map_batch_blade_damper_overrides_the_rotor_damper_in_any_key_order(mixed):
+    # blade 2's own damper wins over the rotor's, as in the case, whichever axis comes
+    # first (all points with one key order: the columns at once; mixed orders: per point)
+    from floquet_blade.rotor.hub import build_rotor_batch
+
+    pts = [{"blades.2.lag_damper.c": 10.0 * w, "omega": w, "lag_damper.c": c}
+           for w in (10.0, 33.0) for c in (0.0, 5000.0)]
+    if mixed:
+        pts[1] = {"lag_damper.c": pts[1]["lag_damper.c"], "omega": pts[1]["omega"],
+                  "blades.2.lag_damper.c": pts[1]["blades.2.lag_damper.c"]}
+    psi = np.linspace(0, 6, 7)
+    fast = build_rotor_batch(ONE_OFF, pts).A_batch(psi)
+    slow = np.stack([fb.build_rotor(ONE_OFF.with_(**p)).sample(psi) for p in pts])
+    assert np.array_equal(fast, slow)
+
+
 def test_map_over_rotor_speed_and_damper():
     m = fb.stability_map(ONE_OFF, omega=[15.0, 26.0], **{"lag_damper.c": [0.0, 4067.5]},
                          progress=False)

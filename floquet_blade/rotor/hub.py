@@ -557,9 +557,24 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
         d = base.rotor.lag_damper
         arm2 = 1.0 if d is None or d.arm is None else d.arm ** 2
         mb = one.m.sum()
-        for i, p in enumerate(points):
-            for key, v in p.items():
+        def per_blade_last(key):  # a blade's own damper overrides the rotor's (as a case)
+            return Case.owner(key)[0] == "blades"
+
+        order = list(points[0])
+        if all(list(p) == order for p in points):  # a map's points: one column per key
+            for key in sorted(order, key=per_blade_last):
                 attr, blades = fast[key]
+                v = np.array([float(p[key]) for p in points])
+                if attr == "c":
+                    params.c[:, [k - 1 for k in blades]] = (v * arm2)[:, None]
+                elif attr in ("m_x", "m_y"):
+                    getattr(params, "M" + attr[-1])[:] = v + mb
+                else:
+                    getattr(params, attr.replace("_", ""))[:] = v
+            return RotorBatch(params.assemble, params.n)
+        for i, p in enumerate(points):
+            for key in sorted(p, key=per_blade_last):
+                v, (attr, blades) = p[key], fast[key]
                 v = float(v)
                 if attr == "c":
                     params.c[i, [k - 1 for k in blades]] = v * arm2
