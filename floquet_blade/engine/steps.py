@@ -98,6 +98,21 @@ def _check_memory(steps: int | None, n: int, systems: int = 1) -> None:
                          f"would take {need / 1e9:.3g} GB (limit {MAX_FACTOR_BYTES / 1e9:g} GB)")
 
 
+
+def _power_bound(sub: np.ndarray, balance) -> np.ndarray:
+    """A bound on the spectral radius of every sample ``X`` of ``sub`` (``(..., m, n, n)``):
+    the 1-norm of the 16th power of the balanced sample ``D X D^-1`` (scaled by its own
+    norm first, so that the powers neither overflow nor underflow) to the 1/16, ``(..., m)``;
+    ``balance`` (``(..., n)``) is the diagonal of ``D``."""
+    d = np.asarray(balance)[..., None, :, :]                       # (..., 1, 1, n)
+    X = sub * (d / np.swapaxes(d, -1, -2))
+    norm1 = np.abs(X).sum(axis=-2).max(axis=-1)
+    with np.errstate(all="ignore"):
+        X = X / np.where(norm1 > 0, norm1, 1.0)[..., None, None]
+        for _ in range(4):
+            X = X @ X
+        return norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
+
 def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float,
                    balance: np.ndarray | None = None) -> int:
     """A first step count from the spectral radius and harmonic content of sampled A.
@@ -122,15 +137,7 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
         return int(min(max(16, 4 * K, int(np.ceil(period / h))), MAX_STEPS))
 
     if balance is not None and sub.size:
-        d = np.asarray(balance)[..., None, :, :]                   # (..., 1, 1, n)
-        X = sub * (d / np.swapaxes(d, -1, -2))
-        norm1 = np.abs(X).sum(axis=-2).max(axis=-1)
-        with np.errstate(all="ignore"):
-            X = X / np.where(norm1 > 0, norm1, 1.0)[..., None, None]
-            for _ in range(4):
-                X = X @ X
-            bound = norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
-        bound = float(np.max(bound)) * (1.0 + 1e-10)  # (round-off of the powers)
+        bound = float(np.max(_power_bound(sub, balance))) * (1.0 + 1e-10)  # (round-off)
         if np.isfinite(bound) and steps_for(bound) == steps_for(0.0):
             return steps_for(0.0)                                   # rho <= bound
     rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
@@ -173,15 +180,7 @@ def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: f
     out = steps_for(np.zeros(P), K)
     need = np.ones(P, dtype=bool)
     if balance is not None:
-        d = np.asarray(balance)[..., None, :, :]                   # (P, 1, 1, n)
-        X = sub * (d / np.swapaxes(d, -1, -2))
-        norm1 = np.abs(X).sum(axis=-2).max(axis=-1)
-        with np.errstate(all="ignore"):
-            X = X / np.where(norm1 > 0, norm1, 1.0)[..., None, None]
-            for _ in range(4):
-                X = X @ X
-            bound = norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
-        bound = np.max(bound, axis=-1) * (1.0 + 1e-10)
+        bound = np.max(_power_bound(sub, balance), axis=-1) * (1.0 + 1e-10)
         fin = np.isfinite(bound)
         need = ~(fin & (steps_for(np.where(fin, bound, 0.0), K) == out))   # rho <= bound
     if need.any():
