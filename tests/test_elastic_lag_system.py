@@ -534,12 +534,23 @@ def test_bundled_elastomeric_variant_has_the_hydraulic_loss_stiffness_at_the_lag
         hyd, ela = fb.load_case("ch34_lag"), fb.load_case("ch34_lag_elastomeric")
     gs = fb.generalized(hyd)
     w = float(gs.frequencies[list(gs.kinds).index("lag")])
-    # the file prints the frequency to 9 digits
-    assert ela.rotor.lag_damper.frequencies[0] == pytest.approx(w, rel=1e-8)
+    # The file prints the frequency to 9 digits, computed on one machine. The FE eigenvalue
+    # w^2 is the smallest of a problem whose largest is ~1e9 times larger, so its rounding
+    # error is ~eps lam_max / w^2 relative (2.5e-7 here: kernels differ by 5e-8 in w); the
+    # comparison is to that bound, in w (half the relative error of w^2), times 4.
+    M, _, Kfe = gs.fem.matrices(hyd.model.formulation)
+    lam_max = float(np.linalg.eigvalsh(Kfe / np.sqrt(np.outer(np.diag(M), np.diag(M)))).max())
+    lam_max = max(lam_max, float(np.abs(np.linalg.eigvals(np.linalg.solve(M, Kfe))).max()))
+    rounding = 4 * 0.5 * np.finfo(float).eps * lam_max / w**2
+    assert 1e-8 < rounding < 1e-5
+    assert ela.rotor.lag_damper.frequencies[0] == pytest.approx(w, rel=rounding)
     dh, de = fb.damper(hyd), fb.damper(ela)
     K = complex(de.complex_stiffness(w))
-    assert abs(K.imag - dh.c * w) <= (de.fit.max_residual + 1e-8) * abs(K)
-    assert K.real / K.imag == pytest.approx(2.0, rel=1e-8)
+    assert abs(K.imag - dh.c * w) <= (de.fit.max_residual + 2 * rounding) * abs(K)
+    # the loss factor is fitted at the file's frequency (exactly 0.5 there; at the computed
+    # w the ratio moves by its slope times the rounding above)
+    Kf = complex(de.complex_stiffness(ela.rotor.lag_damper.frequencies[0]))
+    assert Kf.real / Kf.imag == pytest.approx(2.0, rel=1e-8)
     def lag_mode(res):      # the oscillatory lag mode (the elastomer adds a real root)
         s = np.asarray(res.exponents)
         pick = [i for i, k in enumerate(res.mode_kind) if k == "lag" and abs(s[i].imag) > 1e-3]
