@@ -43,10 +43,12 @@ def rel_err(Q, Qref):
     return float(np.linalg.norm(Q - Qref) / np.linalg.norm(Qref))
 
 
-def check(res, Qref, rtol):
+def check(res, Qref, rtol, ref_err=0.0):
+    """``ref_err``: the truth's own relative error (0 for closed forms), the resolution to
+    which the estimate can be checked."""
     err = rel_err(res.monodromy, Qref)
     est = res.error_estimate
-    assert est is not None and err <= est, (res.steps, err, est)
+    assert est is not None and err <= est + ref_err, (res.steps, err, est, ref_err)
     assert res.status == 1 or (err <= rtol and est <= rtol), (res.steps, err, est, rtol)
     return err, est
 
@@ -174,9 +176,18 @@ def test_blade_and_rotor_estimates_bound_their_errors():
     ch34 = fb.build_system(fb.load_case("ch34"), mu=0.3)
     rotor = fb.build_rotor(fb.load_case("hammond1974").with_(**{"blades.4.lag_damper.c": 0.0}))
     for sys in (ch34, rotor):
+        # the truth's own error: one DOP853 run over the period against 16 runs over its
+        # sixteenths. For CH-34 it is 2e-14 with one OpenBLAS kernel and 2.2e-12 with
+        # another (Sandybridge), above the 3e-13 the engine reaches (and says) at rtol 1e-9
+        # with 717 steps: the estimate is checked to that resolution.
+        ref = reference(sys)
+        ref16 = fb.floquet(sys, method="scipy", chunks=16, rtol=1e-13, atol=1e-16,
+                           warn=False).monodromy
+        spread = rel_err(ref, ref16)
+        assert spread < 1e-11
         for rtol in (1e-6, 1e-9):
             res = fb.floquet(sys, rtol=rtol, warn=False)
-            check(res, reference(sys), rtol)
+            check(res, ref, rtol, ref_err=spread)
 
 
 def _damped_batch(n, seeds):
