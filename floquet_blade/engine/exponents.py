@@ -205,9 +205,9 @@ def _resolve(F, grid, V, s0, period, samples=None):
         Yi = np.take_along_axis(Y, np.maximum(im_pos, 0)[:, :, None, None], axis=1)
         Z = Y[:, :K] + 1j * np.where(has_im, Yi, 0.0)                    # (r, K, n, m)
         sp = np.take_along_axis(sf[rows], pcols, axis=-1)               # (r, K)
-        js, power, msq = _harmonic_power(Z, t, period, sp)
+        jd, msq = _dominant_harmonics(Z, t, period, sp)
         jrows = jh[rows]
-        np.put_along_axis(jrows, pcols, _dominant(js, power), axis=-1)
+        np.put_along_axis(jrows, pcols, jd, axis=-1)
         jh[rows] = jrows
         mrows = ms[rows]
         mrows[np.arange(rows.size)[:, None], pcols] = msq
@@ -290,14 +290,94 @@ def _harmonic_power(Z, t, period, s):
 
 
 def _resolve_direct(F, grid, V, s0, period, samples=None):
-    """:func:`_resolve` mode by mode (complex factors)."""
-    modes = _modes_from(F, grid, V, s0, period, samples)
-    power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
-    j = _dominant(modes.harmonic_numbers, power)
+    """:func:`_resolve` mode by mode (complex factors, and below ``PAIRED_FROM`` states).
+
+    The harmonic of a mode whose dominance the Parseval test of :func:`_certain_dominant`
+    settles is taken from there; the others get the full transform of :func:`_harmonics`
+    (the same harmonic numbers either way)."""
+    idx = _sample_indices(grid, samples or RESOLVE_SAMPLES)
+    t = grid[idx] - grid[0]
+    X = np.moveaxis(_trajectory(F, V, idx), -1, -3)  # (..., k, m, n)
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        p = X * np.exp(-s0[..., :, None, None] * t[None, :, None])   # as in _harmonics
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        ms = np.mean(np.abs(modes.periodic) ** 2, axis=-2)
-        ms = np.nan_to_num(ms / np.sum(ms, axis=-1, keepdims=True), nan=0.0)
+        mean_square = np.mean(np.abs(p) ** 2, axis=-2)
+        ms = np.nan_to_num(mean_square / np.sum(mean_square, axis=-1, keepdims=True), nan=0.0)
+    j = np.zeros(s0.shape, dtype=int)
+    ok = np.zeros(s0.shape, dtype=bool)
+    if _uniform(t, period):
+        j, ok = _certain_dominant(np.swapaxes(p, -1, -2), mean_square)
+    if not ok.all():
+        rest = ~ok
+        modes = _harmonics(X[rest], t, period, s0[rest])               # (M, ...) modes
+        power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
+        j[rest] = _dominant(modes.harmonic_numbers, power)
     return s0 + 2j * np.pi * j / period, ms
+
+
+def _uniform(t: np.ndarray, period: float) -> bool:
+    """Whether the sample times ``t`` are ``period * arange(m) / m`` (to 1e-12 of it)."""
+    m = t.size
+    return bool(np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period))
+
+
+#: the harmonic found by :func:`_certain_dominant` must hold this much more than half
+#: of the mode's power (the full transform's round-off is about 1e-14 of it)
+CERTAIN_MARGIN = 1e-6
+
+
+@np.errstate(over="ignore", invalid="ignore", under="ignore")
+def _certain_dominant(p: np.ndarray, mean_square: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The dominant harmonic of periodic parts ``p (..., K, n, m)`` (uniform samples,
+    time last) where it is certain without the full transform: ``j (..., K)`` and
+    ``ok (..., K)``; ``mean_square (..., K, n)`` is ``mean |p|^2`` over time.
+
+    By Parseval the powers of all ``m`` harmonics of a mode sum to its mean square
+    ``sum_n mean |p|^2``. A harmonic holding more than ``1 / (2 - TIE)`` of it (times
+    ``1 + CERTAIN_MARGIN``) beats every other by more than ``TIE`` and by far more than
+    the transform's round-off, so :func:`_dominant` on the full transform returns it. The
+    candidate is the largest harmonic of the mode's largest state alone (``m^2``
+    operations a mode), and only that harmonic is transformed for all states (``n m``
+    instead of ``n m^2``). Modes that fail the test (``ok`` False) need the full
+    transform.
+    """
+    m = p.shape[-1]
+    H = max(1, (m - 1) // 2)
+    js = np.arange(-H, H + 1)
+    total = np.sum(mean_square, axis=-1)                                     # (..., K)
+    top = np.argmax(mean_square, axis=-1)                                    # (..., K)
+    row = np.take_along_axis(p, top[..., None, None], axis=-2)[..., 0, :]    # (..., K, m)
+    E = _dft(m)                                                              # (m, 2H + 1)
+    c = row @ E
+    guess = js[np.argmax(c.real ** 2 + c.imag ** 2, axis=-1)]                # (..., K)
+    e = E.T[guess + H]                                                       # (..., K, m)
+    cj = (p @ e[..., :, None])[..., 0]                                       # (..., K, n)
+    power = np.sum(cj.real ** 2 + cj.imag ** 2, axis=-1)
+    ok = (np.isfinite(total) & (total > 0) & np.isfinite(power)
+          & (power > total * (1.0 + CERTAIN_MARGIN) / (2.0 - TIE)))
+    return guess, ok
+
+
+def _dominant_harmonics(Z, t, period, s):
+    """The dominant harmonic ``(..., K)`` and normalised mean square ``(..., K, n)`` of
+    the periodic parts of trajectories ``Z (..., K, n, m)``: :func:`_dominant` of
+    :func:`_harmonic_power`, with the full transform only for the modes that
+    :func:`_certain_dominant` leaves open (the same harmonic numbers)."""
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        p = Z * np.exp(-s[..., :, None, None] * t)                  # as in _harmonic_power
+    if not _uniform(t, period):
+        js, power, msq = _harmonic_power(Z, t, period, s)
+        return _dominant(js, power), msq
+    a2 = p.real ** 2 + p.imag ** 2
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        mean_square = np.mean(a2, axis=-1)
+        msq = np.nan_to_num(mean_square / np.sum(mean_square, axis=-1, keepdims=True), nan=0.0)
+    j, ok = _certain_dominant(p, mean_square)
+    if not ok.all():
+        rest = ~ok
+        js, power, _ = _harmonic_power(Z[rest], t, period, s[rest])
+        j[rest] = _dominant(js, power)
+    return j, msq
 
 
 #: samples of each Floquet mode over the period used to resolve the exponents; every step
