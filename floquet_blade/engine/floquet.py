@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import AccuracyWarning, InputError
 from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
+from .heap import keep_heap
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
 from .periodic import PeriodicSystem, _gauss, as_system, check_period, step_grid
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
@@ -405,6 +406,7 @@ def floquet(
                        elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
                        keep_factors=False, resolve=False)
 
+    keep_heap()  # the temporaries' memory stays for the next call (engine/heap.py)
     sampler = system.sample
     nfev = 0
     F, grid, Q, change, est, k, probe = _integrate(sampler, T, system.n, 1, method, steps,
