@@ -120,7 +120,9 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
     ``balance`` (the diagonal of :func:`_balance`, optional) gives a cheap upper bound on
     the spectral radius, ``rho(A) <= ||(D^-1 A D)^16||_1^(1/16)`` (four squarings); when
     the step count that bound implies is no more than the harmonic one, the eigenvalues
-    are not needed (the result is the same).
+    are not needed (the result is the same). Otherwise, from ``RADIUS_FROM`` states on, the
+    largest radius of the 4 samples comes from as few ``eigvals`` as the bounds allow
+    (:func:`_largest_radius`, the same number).
     """
     sub = sample[..., :: max(1, sample.shape[-3] // 4), :, :]  # 4 azimuths suffice for a guess
     # harmonic content: highest significant harmonic of the sampled entries
@@ -137,11 +139,69 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
         return int(min(max(16, 4 * K, int(np.ceil(period / h))), MAX_STEPS))
 
     if balance is not None and sub.size:
-        bound = float(np.max(_power_bound(sub, balance))) * (1.0 + 1e-10)  # (round-off)
+        bounds = _power_bound(sub, balance) * (1.0 + 1e-10)            # (round-off)
+        bound = float(np.max(bounds))
         if np.isfinite(bound) and steps_for(bound) == steps_for(0.0):
             return steps_for(0.0)                                   # rho <= bound
+        if sub.shape[-1] >= RADIUS_FROM:
+            return steps_for(_largest_radius(sub, balance, bounds))
     rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
     return steps_for(rho)
+
+
+#: from this many states on, :func:`_initial_steps` solves as few samples' eigenvalues as
+#: the bounds allow (:func:`_largest_radius`; 5.6 -> 2.9 ms at 80 states, one sample
+#: instead of 4; below, ``eigvals`` of the 4 is cheaper than the bounds)
+RADIUS_FROM = 16
+#: squarings of the tighter spectral-radius bound of :func:`_largest_radius`
+#: (``||X^256||^(1/256)``: within 1 % of the radius on the benchmark systems)
+DEEP_SQUARINGS = 8
+
+
+def _largest_radius(sub: np.ndarray, balance: np.ndarray, bounds: np.ndarray) -> float:
+    """``max |eig(X)|`` over the samples ``X`` of ``sub (..., m, n, n)``, with the
+    eigenvalues of as few samples as the bounds allow (the same number as ``eigvals`` of
+    all of them: the largest of exact radii).
+
+    The sample of the largest upper bound ``bounds (..., m)`` (:func:`_power_bound`) is
+    solved first; a sample whose bound, or failing that a tighter one
+    (``DEEP_SQUARINGS`` squarings), is not above that radius cannot hold the maximum and
+    is skipped. ``eigvals`` of an 80 x 80 sample costs as much as about 150 of its
+    matrix products.
+    """
+    n = sub.shape[-1]
+    X = sub.reshape(-1, n, n)
+    b = np.asarray(bounds, dtype=float).reshape(-1)
+    d = np.broadcast_to(np.asarray(balance, dtype=float), sub.shape[:-1]).reshape(-1, n)
+    if not np.all(np.isfinite(b)):
+        return float(np.max(np.abs(np.linalg.eigvals(X))))
+    first = int(np.argmax(b))
+    rho = float(np.max(np.abs(np.linalg.eigvals(X[first]))))
+    rest = np.nonzero(b > rho)[0]
+    rest = rest[rest != first]
+    if rest.size:
+        deep = _deep_bound(X[rest], d[rest]) * (1.0 + 1e-10)
+        rest = rest[~(deep <= rho)]                     # (a NaN bound keeps the sample)
+    if rest.size:
+        rho = max(rho, float(np.max(np.abs(np.linalg.eigvals(X[rest])))))
+    return rho
+
+
+def _deep_bound(X: np.ndarray, d: np.ndarray, squarings: int = DEEP_SQUARINGS) -> np.ndarray:
+    """``||(D X D^-1)^(2^squarings)||_1^(2^-squarings) >= rho(X)`` for each ``X (k, n, n)``
+    with the balancing diagonal ``d (k, n)``; each power normalised to a unit 1-norm (no
+    overflow), the norms collected in logarithms."""
+    Y = X * (d[:, None, :] / d[:, :, None])
+    with np.errstate(all="ignore"):
+        norm = np.abs(Y).sum(axis=-2).max(axis=-1)
+        log_bound = np.log(norm)
+        Y = Y / np.where(norm > 0, norm, 1.0)[:, None, None]
+        for i in range(1, squarings + 1):
+            Y = Y @ Y
+            norm = np.abs(Y).sum(axis=-2).max(axis=-1)
+            log_bound = log_bound + np.log(norm) / 2.0 ** i
+            Y = Y / np.where(norm > 0, norm, 1.0)[:, None, None]
+        return np.exp(log_bound)
 
 
 def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: float,
