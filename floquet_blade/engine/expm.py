@@ -10,6 +10,15 @@ A diagonal similarity ``D`` (``scale``, powers of two from
 :func:`scipy.linalg.matrix_balance`, so that applying it is exact) can be given:
 ``exp(X) = D exp(D^-1 X D) D^-1``. For the state ``[q, dq/dpsi]`` of a blade with a stiff
 torsion mode it lowers the norm, and so the squarings, by a factor of about ten.
+
+With ``tol`` (:func:`floquet` passes a share of its ``rtol`` per step) the degree (8, 12 or
+16: 4, 5 or 6 products) and the squarings are the cheapest whose truncation error is below
+``tol`` relative to the exponential, from a bound that uses the norms of ``X^2, X^3, X^4``
+(which the evaluation needs anyway) rather than of ``X`` alone,
+``||X^k|| <= ||X^4||^q ||X^r||`` for ``k = 4 q + r`` (Al-Mohy and Higham's observation that
+``||X^k||^(1/k)`` is often far below ``||X||``): on the 80-state damped benchmark
+(``||X||_1 = 1.5``, ``||X^4||_1^(1/4) = 0.57``) degree 12 and no squaring, 5 products
+instead of 7.
 """
 
 from __future__ import annotations
@@ -27,12 +36,16 @@ _THETA = 0.8
 _COEF = np.array([1.0 / math.factorial(k) for k in range(_DEGREE + 1)])
 
 
-def expm_batch(X: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+def expm_batch(X: np.ndarray, scale: np.ndarray | None = None,
+               tol: float | None = None) -> np.ndarray:
     """``exp(X[k])`` for every matrix of a stack ``X`` of shape ``(..., n, n)``.
 
     ``scale`` (optional, broadcastable to ``X.shape[:-1]``): the diagonal of a balancing
     similarity ``D``; the exponential is computed as ``D exp(D^-1 X D) D^-1``. Use powers
     of two (then the similarity itself adds no round-off).
+    ``tol`` (optional): the truncation error allowed relative to each exponential; the
+    degree and the squarings are then chosen from it (:func:`_expm_tol`). Without it the
+    degree is 16 and ``||X / 2^s||_1 <= 0.8`` (round-off).
 
     Examples
     --------
@@ -53,9 +66,11 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
     if scale is not None:
         d = np.asarray(scale, dtype=float)
         ratio = d[..., None, :] / d[..., :, None]       # D^-1 X D: X_ij d_j / d_i
-        return expm_batch(X * ratio) / ratio
+        return expm_batch(X * ratio, tol=tol) / ratio
     X = X.reshape((-1, n, n))
     norms = np.abs(X).sum(axis=-2).max(axis=-1)
+    if tol is not None and n >= TOL_FROM and X.shape[0] and norms.max() > _THETA:
+        return _expm_tol(X, float(tol), norms).reshape(shape)
     with np.errstate(divide="ignore"):
         s = np.where(norms > _THETA, np.ceil(np.log2(np.maximum(norms, 1e-300) / _THETA)), 0)
     s = s.astype(int)
@@ -92,3 +107,95 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
         else:
             Y[idx] = Y[idx] @ Y[idx]
     return Y.reshape(shape)
+
+
+#: ``tol`` is used from this many states on and only when some matrix would need a
+#: squaring at degree 16 (``||X||_1 > 0.8``); otherwise the degree-16 polynomial alone, as
+#: without ``tol``: the norm of ``X^4`` and the choice cost about one 80 x 80 product a
+#: matrix, which is all a lower degree saves when no squaring is avoided
+TOL_FROM = 32
+#: degrees of :func:`_expm_tol` (Paterson-Stockmeyer with ``X^2, X^3, X^4``: ``m / 4 + 2``
+#: products)
+TOL_DEGREES = (8, 12, 16)
+#: largest 1-norm a Taylor polynomial of :func:`_expm_tol` is evaluated at (its round-off
+#: relative to the exponential is then at most about ``eps exp(2 * 1.6) = 25 eps``)
+THETA_MAX = 1.6
+
+
+def _tail_terms(m: int):
+    """``(q, r, 1 / k!)`` of the terms ``k = 4 q + r > m`` of :func:`_tail_bound`."""
+    k = np.arange(m + 1, m + 33)
+    inv = np.array([1.0 / math.factorial(int(j)) for j in k])
+    return k // 4, k % 4, inv
+
+
+_TERMS = {m: _tail_terms(m) for m in (8, 12, 16)}
+
+
+def _tail_bound(n1, n4, m: int) -> np.ndarray:
+    """A bound on ``||sum_{k > m} X^k / k!||_1`` (``m`` 8, 12 or 16) from the 1-norms of
+    ``X`` and ``X^4`` (arrays ``(B,)``): ``||X^(4q + r)|| <= ||X^4||^q ||X||^r``, 32 terms
+    (the rest is below ``1e-30`` of the first for the norms allowed here)."""
+    q, r, inv = _TERMS[m]
+    return np.sum(n4[None, :] ** q[:, None] * n1[None, :] ** r[:, None] * inv[:, None], axis=0)
+
+
+def _expm_tol(X: np.ndarray, tol: float, n1: np.ndarray) -> np.ndarray:
+    """:func:`expm_batch` of ``X (B, n, n)`` at the cheapest degree (common to the stack)
+    and squarings (per matrix) whose truncation error bound, amplified by the squarings,
+    is below ``tol`` times ``exp(-||X / 2^s||_1)`` (a lower bound on the norm of the
+    scaled exponential), with ``||X / 2^s||_1 <= THETA_MAX``."""
+    n = X.shape[-1]
+    X2 = X @ X
+    X3 = X2 @ X
+    X4 = X2 @ X2
+    n4 = np.abs(X4).sum(axis=-2).max(axis=-1)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        s_min = np.where(n1 > THETA_MAX, np.ceil(np.log2(np.maximum(n1, 1e-300) / THETA_MAX)), 0)
+    best = None
+    for m in TOL_DEGREES:
+        s = s_min.copy()
+        for _ in range(64):
+            f = 2.0 ** s
+            with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+                err = f * _tail_bound(n1 / f, n4 / f ** 4, m)
+                bad = ~(err <= tol * np.exp(-n1 / f)) & np.isfinite(n1)
+            if not bad.any():
+                break
+            s = np.where(bad, s + 1, s)
+        cost = X.shape[0] * (m // 4 + 2) + float(np.sum(s))
+        if best is None or cost < best[0]:
+            best = (cost, m, s.astype(int))
+        if np.array_equal(s, s_min):
+            break                                 # a higher degree cannot need fewer squarings
+    _cost, m, s = best
+    if s.any():
+        f = (2.0 ** s)[:, None, None]                   # powers of two: exact scalings
+        X, X2, X3, X4 = X / f, X2 / f ** 2, X3 / f ** 3, X4 / f ** 4
+    c = _COEF
+    tmp = np.empty_like(X)
+
+    def add_block(Y, j):
+        """``Y += c0 I + c1 X + c2 X^2 + c3 X^3`` for block ``j``, in place."""
+        for k, P in ((1, X), (2, X2), (3, X3)):
+            np.multiply(P, c[4 * j + k], out=tmp)
+            Y += tmp
+        Y[..., np.arange(n), np.arange(n)] += c[4 * j]
+        return Y
+
+    def fused_block(Z, j):
+        """:func:`add_block` in one pass (numba; bitwise the same result)."""
+        return fused.taylor_block(Z, X, X2, X3, c[4 * j:4 * j + 4])
+
+    block = fused_block if fused.enabled(X) else add_block
+    b = m // 4
+    Y = block(c[m] * X4, b - 1)
+    for j in range(b - 2, -1, -1):
+        Y = block(X4 @ Y, j)
+    for j in range(int(s.max()) if s.size else 0):
+        idx = np.nonzero(s > j)[0]
+        if idx.size == Y.shape[0]:
+            Y = Y @ Y
+        else:
+            Y[idx] = Y[idx] @ Y[idx]
+    return Y

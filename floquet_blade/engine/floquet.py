@@ -51,6 +51,10 @@ __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS
 
 #: a result whose checks exceed this is flagged (status 1)
 CHECK_TOL = 1e-6
+#: share of ``rtol`` the truncation of the step exponentials may take over a period (each
+#: of ``N`` steps ``EXPM_SHARE * rtol / N`` relative to its exponential, a bound): the Taylor
+#: degree and squarings then follow from the accuracy asked for, not from round-off
+EXPM_SHARE = 0.01
 
 _OPTIONS = {"rtol", "atol", "integrator", "max_steps", "refine", "chunks", "resolve"}
 DEFAULT_CHUNKS = 256
@@ -410,7 +414,8 @@ def floquet(
     sampler = system.sample
     nfev = 0
     F, grid, Q, change, est, k, probe = _integrate(sampler, T, system.n, 1, method, steps,
-                                                   rtol, max_steps, refine, all_edges, t0)
+                                                   rtol, max_steps, refine, all_edges, t0,
+                                                   EXPM_SHARE)
     nfev += k
     # trace integral, independent of the method's own nodes: from the first guess's 64
     # samples when A has no kink inside the period (as floquet_batch), else Gauss-Legendre

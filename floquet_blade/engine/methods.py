@@ -45,16 +45,17 @@ def _comm(X, Y):
 
 
 # -------------------------------------------------------------------------------------------
-# step maps: each takes (sampler, grid, scale) and returns (factors (..., N, n, n), nfev)
+# step maps: each takes (sampler, grid, scale, tol) and returns (factors (..., N, n, n), nfev)
 # `sampler(t)` returns A at the 1-D array t with shape (..., len(t), n, n); `scale`
-# (..., 1, n) or None is a balancing diagonal for the exponentials (see `_balance`).
+# (..., 1, n) or None is a balancing diagonal for the exponentials (see `_balance`); `tol`
+# the truncation error allowed in each exponential (None: round-off; see `expm_batch`).
 # -------------------------------------------------------------------------------------------
 def _nodes(grid: np.ndarray, c: np.ndarray) -> np.ndarray:
     h = np.diff(grid)
     return (grid[:-1, None] + h[:, None] * c[None, :]).ravel()
 
 
-def _magnus4(sampler, grid, scale=None):
+def _magnus4(sampler, grid, scale=None, tol=None):
     h = np.diff(grid)
     N = h.size
     A = sampler(_nodes(grid, _GL2))
@@ -62,10 +63,10 @@ def _magnus4(sampler, grid, scale=None):
     A1, A2 = A[..., 0, :, :], A[..., 1, :, :]
     hh = h[:, None, None]
     omega = 0.5 * hh * (A1 + A2) + (math.sqrt(3) / 12) * hh ** 2 * _comm(A2, A1)
-    return expm_batch(omega, scale), 2 * N
+    return expm_batch(omega, scale, tol), 2 * N
 
 
-def _magnus6(sampler, grid, scale=None):
+def _magnus6(sampler, grid, scale=None, tol=None):
     # Blanes, Casas & Ros (2000) sixth-order Magnus with 3 Gauss-Legendre nodes
     h = np.diff(grid)
     N = h.size
@@ -77,7 +78,7 @@ def _magnus6(sampler, grid, scale=None):
         a1, a2, a3 = fused.moments(A, h)
         c1 = _comm(a1, a2)
         Z, Y = fused.commutator_inputs(a1, a2, a3, c1, _comm(a1, 2.0 * a3 + c1))
-        return expm_batch(fused.exponent(a1, a3, _comm(Z, Y)), scale), 3 * N
+        return expm_batch(fused.exponent(a1, a3, _comm(Z, Y)), scale, tol), 3 * N
     A1, A2, A3 = A[..., 0, :, :], A[..., 1, :, :], A[..., 2, :, :]
     hh = h[:, None, None]
     a1 = hh * A2
@@ -86,10 +87,10 @@ def _magnus6(sampler, grid, scale=None):
     c1 = _comm(a1, a2)
     c2 = -(1.0 / 60.0) * _comm(a1, 2.0 * a3 + c1)
     omega = a1 + a3 / 12.0 + (1.0 / 240.0) * _comm(-20.0 * a1 - a3 + c1, a2 + c2)
-    return expm_batch(omega, scale), 3 * N
+    return expm_batch(omega, scale, tol), 3 * N
 
 
-def _rk4(sampler, grid, scale=None):  # a polynomial step map: no scaling needed
+def _rk4(sampler, grid, scale=None, tol=None):  # a polynomial step map: no scaling needed
     h = np.diff(grid)
     N = h.size
     t = np.concatenate([grid[:-1, None], (grid[:-1] + 0.5 * h)[:, None], grid[1:, None]], axis=1)
@@ -106,10 +107,10 @@ def _rk4(sampler, grid, scale=None):  # a polynomial step map: no scaling needed
     return eye + (hh / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4), 3 * N
 
 
-def _hsu(sampler, grid, scale=None):
+def _hsu(sampler, grid, scale=None, tol=None):
     h = np.diff(grid)
     A = sampler(0.5 * (grid[:-1] + grid[1:]))
-    return expm_batch(h[:, None, None] * A, scale), h.size
+    return expm_batch(h[:, None, None] * A, scale, tol), h.size
 
 
 # Dormand & Prince's 8th-order pair (Hairer, Norsett & Wanner, Solving ODEs I, sec. II.10):
@@ -122,7 +123,7 @@ _RK8_B = np.array(_dop853.B[:_RK8_STAGES], dtype=float)
 _RK8_C = np.array(_dop853.C[:_RK8_STAGES], dtype=float)
 
 
-def _rk8(sampler, grid, scale=None):  # a polynomial step map: no scaling needed
+def _rk8(sampler, grid, scale=None, tol=None):  # a polynomial step map: no scaling needed
     """One explicit 8th-order Runge-Kutta step from ``Y = I`` per step (12 samples of A)."""
     h = np.diff(grid)
     N = h.size
@@ -243,14 +244,16 @@ def _balance(sample: np.ndarray) -> np.ndarray | None:
 
 
 def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(), t0=0.0,
-                      scale=None, block: int | None = None):
+                      scale=None, block: int | None = None, expm_tol: float | None = None):
     """Step factors of a fixed-step method: ``(factors (..., N, n, n), grid, nfev)``.
 
     The factors are built a block of steps at a time into one preallocated array, so the
     memory peak stays near that of the stored factors themselves. ``scale``: a balancing
     diagonal ``(..., 1, n)`` for the exponentials (:func:`_balance`), or None.
     ``block``: steps per block if known (:func:`_block_steps`); otherwise the first block
-    has FACTOR_MIN_BLOCK steps and sizes the others.
+    has FACTOR_MIN_BLOCK steps and sizes the others. ``expm_tol``: the truncation error
+    allowed in each step exponential (``expm_batch``'s ``tol``; None: degree 16, round-off;
+    the compiled Magnus-6 kernel of small systems always uses the latter).
     """
     grid = step_grid(period, steps, tuple(edges), t0)
     step = METHODS[method].step
@@ -261,7 +264,8 @@ def monodromy_factors(sampler, period: float, steps: int, method: str, edges=(),
     block = min(N, block if known else FACTOR_MIN_BLOCK)
     while a < N:
         b = min(N, a + block)
-        Fb, k = step(sampler, grid[a:b + 1], scale)
+        Fb, k = (step(sampler, grid[a:b + 1], scale) if expm_tol is None else
+                 step(sampler, grid[a:b + 1], scale, expm_tol))
         nfev += k
         if F is None:
             if b == N:

@@ -418,10 +418,14 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
         Qc, steps_c, N = Q, grid.size - 1, N_new
 
 
-def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edges, t0):
+def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edges, t0,
+               expm_share: float | None = None):
     """A fixed-step method at the given or an automatic step count, with its check.
 
     ``batch`` is the number of systems sampled together (None: read it from the samples).
+    ``expm_share`` (optional): the share of ``rtol`` the step exponentials' truncation may
+    take over the period; a run of ``N`` steps allows ``expm_share * rtol / N`` in each
+    (``expm_batch``'s ``tol``). None: the exponentials to round-off.
     Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`) and the
     samples of ``A`` the first guess took (64 even ones with automatic steps, else 16).
     """
@@ -445,7 +449,8 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
     block = _block_steps(probe.shape[0] if probe.ndim == 4 else 1, n)
 
     def compute(N):
-        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale, block)
+        tol = None if expm_share is None else expm_share * rtol / N
+        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale, block, tol)
         return F, grid, _ordered_product(F), k
 
     F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
