@@ -274,9 +274,9 @@ def test_spread_multipliers_from_few_well_conditioned_groups(monkeypatch):
     real = spectra._conditioned_groups
 
     def spy(F, ps, gmax):
-        for g, sel, C in real(F, ps, gmax):
+        for g, sel, C, Cinv in real(F, ps, gmax):
             seen.append((g, gmax))
-            yield g, sel, C
+            yield g, sel, C, Cinv
 
     monkeypatch.setattr(spectra, "_conditioned_groups", spy)
     res = fb.floquet(lambda t: A0, T, steps=64)

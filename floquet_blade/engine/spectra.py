@@ -118,7 +118,8 @@ def _deflated_eigvals(F: np.ndarray, threshold: float = SPREAD, depth: int = 0) 
 
 
 def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
-                            depth: int = 0, lam: np.ndarray | None = None) -> np.ndarray:
+                            depth: int = 0, lam: np.ndarray | None = None,
+                            inverses: np.ndarray | None = None) -> np.ndarray:
     """Eigenvalues of each product ``F[b, N-1] @ ... @ F[b, 0]``, accurate relative to their
     own size; ``F`` has shape ``(B, N, n, n)``, the result ``(B, n)``.
 
@@ -132,7 +133,9 @@ def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
     Batched: products that need the same treatment (the same number of factor groups and
     of dominant multipliers) go through each step together; the groups are powers of two
     chosen per product, so every product's result is the same in any batch. ``lam``: the
-    eigenvalues of each product when the caller has them (``eig`` of the same product).
+    eigenvalues of each product when the caller has them (``eig`` of the same product);
+    ``inverses``: ``inv(F)`` when the caller has it (each matrix inverted on its own, as
+    here: the same result).
     """
     B, _N, n = F.shape[0], F.shape[-3], F.shape[-1]
     if lam is None:  # (the caller may know eig of the product already)
@@ -147,7 +150,8 @@ def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
     idx = np.nonzero(todo)[0]
     if idx.size == 0:
         return out
-    both, smallest = _two_sided_eigvals_batch(F[idx], lam[idx])
+    both, smallest = _two_sided_eigvals_batch(
+        F[idx], lam[idx], inverses=None if inverses is None else inverses[idx])
     rest = []
     for b, vals, sm in zip(idx, both, smallest):
         if vals is not None:
@@ -203,7 +207,8 @@ def _deflated_eigvals_batch(F: np.ndarray, threshold: float = SPREAD,
     return out
 
 
-def _two_sided_eigvals_batch(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7):
+def _two_sided_eigvals_batch(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7,
+                             inverses: np.ndarray | None = None):
     """Multipliers from both ends, for a stack of factor groups ``C (B, G, n, n)``: the
     large ones from ``eig(Q)`` (``lam (B, n)``), the small ones as the reciprocals of the
     large eigenvalues of ``Q^-1 = C[0]^-1 ... C[G-1]^-1``.
@@ -214,14 +219,17 @@ def _two_sided_eigvals_batch(C: np.ndarray, lam: np.ndarray, reach: float = 1e-7
     ``lambda_min / reach``. Returns two lists of length ``B``: the values, or None when some
     multiplier lies in neither range (then use periodic deflation), and the smallest
     multiplier's size from the inverse side (accurate in either case; NaN when it could not
-    be formed).
+    be formed). ``inverses``: ``inv(C)`` when the caller has it.
     """
     B = C.shape[0]
     vals: list = [None] * B
     smallest = [math.nan] * B
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         try:
-            Cinv = np.linalg.inv(C)
+            if inverses is not None:
+                Cinv = inverses
+            else:
+                Cinv = np.linalg.inv(C)
             inverted = np.ones(B, dtype=bool)
         except np.linalg.LinAlgError:
             Cinv = np.full_like(C, np.nan)
@@ -311,25 +319,27 @@ def _conditioned_groups(F: np.ndarray, ps: np.ndarray, gmax: int):
     every multiplier, which for many strongly damped modes asks for a group per step
     (67 groups for the 80-state damped benchmark, whose multipliers span 11 orders: 8
     groups of condition below 1e3 do, 14 -> 5 ms). Each product's count depends on its
-    own factors only. Yields ``(groups, indices, group products)``.
+    own factors only. Yields ``(groups, indices, group products, their inverses or None)``
+    (the inverses the condition numbers took, for the two-sided multipliers).
     """
     g = min(gmax, START_GROUPS)
     while ps.size:
         C = _chunk_products(F[ps], g)                           # (m, g, n, n)
         if g >= gmax:
-            yield g, ps, C
+            yield g, ps, C, None
             return
         ok = np.zeros(ps.size, dtype=bool)
+        Cinv = np.empty_like(C)
         norm = np.abs(C).sum(axis=-2).max(axis=-1)              # (m, g)
         for i in range(ps.size):
             try:
-                inv = np.linalg.inv(C[i])
+                Cinv[i] = np.linalg.inv(C[i])
             except np.linalg.LinAlgError:
                 continue
-            cond = norm[i] * np.abs(inv).sum(axis=-2).max(axis=-1)
+            cond = norm[i] * np.abs(Cinv[i]).sum(axis=-2).max(axis=-1)
             ok[i] = bool(np.all(np.isfinite(cond)) and np.max(cond) <= GROUP_COND)
         if ok.any():
-            yield g, ps[ok], C[ok]
+            yield g, ps[ok], C[ok], Cinv[ok]
         ps = ps[~ok]
         g = min(2 * g, gmax)
 
@@ -382,13 +392,16 @@ def _spectra(F, Q, schur, chunks, trace_int):
             limits.setdefault(g, []).append(int(p))
         buckets: dict[int, list] = {}
         for gmax, ps in limits.items():
-            for g, sel, C in _conditioned_groups(F, np.array(ps), gmax):
-                buckets.setdefault(g, []).append((sel, C))
+            for g, sel, C, Cinv in _conditioned_groups(F, np.array(ps), gmax):
+                buckets.setdefault(g, []).append((sel, C, Cinv))
         for g, parts in buckets.items():
-            ps = np.concatenate([sel for sel, _C in parts])
-            C = np.concatenate([C for _sel, C in parts])
+            ps = np.concatenate([part[0] for part in parts])
+            C = np.concatenate([part[1] for part in parts])
+            # the inverses the condition numbers took (the same matrices, inverted alone)
+            inverses = (None if any(part[2] is None for part in parts) else
+                        np.concatenate([part[2] for part in parts]))
             try:
-                W = _deflated_eigvals_batch(C, lam=lam[ps])
+                W = _deflated_eigvals_batch(C, lam=lam[ps], inverses=inverses)
             except (ValueError, np.linalg.LinAlgError):  # overflow inside: keep eig's values
                 W = lam[ps]  # the Liouville check then reports the inaccuracy
             for i, p in enumerate(ps):
