@@ -200,10 +200,14 @@ def _resolve(F, grid, V, s0, period, samples=None):
             X[r, :, K:K + c.size] = Vp[r].imag[:, c]
             im_pos[r, c] = K + np.arange(c.size)
         Y = _trajectory_real(Ff[rows], X, idx)                          # (r, m, n, W)
-        Y = np.ascontiguousarray(np.transpose(Y, (0, 3, 2, 1)))          # (r, W, n, m)
-        has_im = (im_pos >= 0)[:, :, None, None]
-        Yi = np.take_along_axis(Y, np.maximum(im_pos, 0)[:, :, None, None], axis=1)
-        Z = Y[:, :K] + 1j * np.where(has_im, Yi, 0.0)                    # (r, K, n, m)
+        Yt = np.transpose(Y, (0, 3, 2, 1))                               # (r, W, n, m)
+        # Z = Re + i Im of each primary mode's trajectory, time last (r, K, n, m)
+        Z = np.empty((rows.size, K, n, idx.size), dtype=complex)
+        Z.real = Yt[:, :K]
+        Z.imag = 0.0
+        rr, cc = np.nonzero(im_pos >= 0)
+        if rr.size:
+            Z.imag[rr, cc] = Yt[rr, im_pos[rr, cc]]
         sp = np.take_along_axis(sf[rows], pcols, axis=-1)               # (r, K)
         jd, msq = _dominant_harmonics(Z, t, period, sp)
         jrows = jh[rows]
