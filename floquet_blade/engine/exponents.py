@@ -79,8 +79,9 @@ def _trajectory_real(F: np.ndarray, X: np.ndarray, take: np.ndarray) -> np.ndarr
     """
     N, n = F.shape[-3], F.shape[-1]
     lengths = np.diff(np.concatenate([take, [N]]))
-    G = np.empty(F.shape[:-3] + (take.size, n, n), dtype=F.dtype)
-    for L in np.unique(lengths):  # one batched tree product per segment length (1 or 2)
+    G = F if take.size == N else np.empty(F.shape[:-3] + (take.size, n, n), dtype=F.dtype)
+    for L in np.unique(lengths) if take.size < N else ():  # (every boundary: G is F)
+        # one batched tree product per segment length (1 or 2)
         sel = np.nonzero(lengths == L)[0]
         idx = take[sel][:, None] + np.arange(L)[None, :]  # (segments, L)
         seg = F[..., idx, :, :]  # (..., segments, L, n, n)
@@ -167,9 +168,11 @@ def _resolve(F, grid, V, s0, period, samples=None):
     Vf, sf = V.reshape(B, n, k), s0.reshape(B, k)
     Ff = np.broadcast_to(F, lead + F.shape[-3:]).reshape((B,) + F.shape[-3:])
     # partner[b, i] = j < i whose mode is exactly conjugate to mode i, else -1
-    same = np.all(Vf[:, :, :, None] == np.conj(Vf)[:, :, None, :], axis=1)      # (B, k, k)
-    same &= sf[:, :, None] == np.conj(sf)[:, None, :]
+    same = sf[:, :, None] == np.conj(sf)[:, None, :]                            # (B, k, k)
     same &= np.tri(k, k, -1, dtype=bool)[None]
+    bb, ii, jj = np.nonzero(same)   # conjugate exponents: compare those eigenvectors only
+    if bb.size:
+        same[bb, ii, jj] = np.all(Vf[bb, :, ii] == np.conj(Vf[bb, :, jj]), axis=-1)
     cplx = np.any(Vf.imag != 0, axis=1) | (sf.imag != 0)                          # (B, k)
     paired = same.any(axis=-1) & cplx
     partner = np.where(paired, np.argmax(same, axis=-1), -1)
