@@ -40,7 +40,7 @@ import numpy as np
 from ..errors import AccuracyWarning, InputError
 from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
-from .periodic import PeriodicSystem, _gauss, as_system, check_period, step_grid
+from .periodic import PeriodicSystem, _gauss, as_system, check_harmonics, check_period, step_grid
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
 from .steps import (DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each,
                     _probe_trace)
@@ -407,8 +407,9 @@ def floquet(
 
     sampler = system.sample
     nfev = 0
-    F, grid, Q, change, est, k, probe = _integrate(sampler, T, system.n, 1, method, steps,
-                                                   rtol, max_steps, refine, all_edges, t0)
+    F, grid, Q, change, est, k, probe = _integrate(
+        sampler, T, system.n, 1, method, steps, rtol, max_steps, refine, all_edges, t0,
+        getattr(system, "harmonics", None))
     nfev += k
     # trace integral, independent of the method's own nodes: from the first guess's 64
     # samples when A has no kink inside the period (as floquet_batch), else Gauss-Legendre
@@ -439,6 +440,7 @@ def floquet_batch(
     edges: Sequence[float] | None = None,
     schur: bool | str = "auto",
     t0: float = 0.0,
+    harmonics: int | None = None,
     **options: Any,
 ) -> list[FloquetResult]:
     """Floquet analysis of ``P`` systems at once, vectorized across them.
@@ -460,6 +462,8 @@ def floquet_batch(
         ``resolve="least-stable"`` resolves the imaginary part of the two largest
         multipliers' exponents only (what a stability map keeps; the others stay
         principal, and ``exponent_rule`` says so).
+    harmonics : int, optional
+        A bound on every system's harmonics, as :class:`PeriodicSystem`'s.
 
     Returns
     -------
@@ -486,7 +490,7 @@ def floquet_batch(
     if method == "scipy":
         raise InputError("method", method, "a fixed-step method for floquet_batch "
                          f"({sorted(k for k in METHODS if k != 'scipy')})")
-    schur = _check_schur(schur)
+    schur, harmonics = _check_schur(schur), check_harmonics(harmonics)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise InputError("n", n, "a positive integer (the state count)")
     steps = _check_steps(steps, n=int(n))
@@ -512,10 +516,10 @@ def floquet_batch(
 
     if steps is None:  # each system's own step count: its result does not depend on the batch
         groups, nfev, probe = _integrate_each(sampler, T, n, method, rtol, max_steps, refine,
-                                              all_edges, t0)
+                                              all_edges, t0, harmonics)
     else:
-        F, grid, Q, change, est, nfev, _probe = _integrate(sampler, T, n, None, method, steps,
-                                                           rtol, max_steps, refine, all_edges, t0)
+        F, grid, Q, change, est, nfev, _probe = _integrate(
+            sampler, T, n, None, method, steps, rtol, max_steps, refine, all_edges, t0, harmonics)
         groups = [(np.arange(Q.shape[0]), F, grid, Q, change, est)]
     P = sum(g[0].size for g in groups)
     # trace integral, independent of the method's own quadrature

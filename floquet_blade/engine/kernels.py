@@ -87,15 +87,30 @@ def enabled(n: int | None = None, limit: int = MAX_STATES) -> bool:
 # kernel bodies (plain Python; compiled by numba below when it is available)
 # -------------------------------------------------------------------------------------------
 def _mm(X, Y, C, n, L):
-    """``C[:, :, t] = X[:, :, t] @ Y[:, :, t]`` for the ``L`` lanes of a tile."""
+    """``C[:, :, t] = X[:, :, t] @ Y[:, :, t]`` for the ``L`` lanes of a tile.
+
+    Each element is the sum over ``j`` in ascending order, one multiply-add at a time;
+    four ``j`` are taken per pass over a row of ``C`` (the same operations in the same
+    order as one at a time, so the same bits, with a quarter of the loads and stores of
+    ``C``: 1.27x at 12 states, 1.38x at 16)."""
     for i in range(n):
         for k in range(n):
             for t in range(L):
                 C[i, k, t] = 0.0
-        for j in range(n):
+        j = 0
+        while j + 3 < n:
+            for k in range(n):
+                for t in range(L):
+                    C[i, k, t] = ((((C[i, k, t] + X[i, j, t] * Y[j, k, t])
+                                    + X[i, j + 1, t] * Y[j + 1, k, t])
+                                   + X[i, j + 2, t] * Y[j + 2, k, t])
+                                  + X[i, j + 3, t] * Y[j + 3, k, t])
+            j += 4
+        while j < n:
             for k in range(n):
                 for t in range(L):
                     C[i, k, t] += X[i, j, t] * Y[j, k, t]
+            j += 1
 
 
 def _comm(X, Y, C, W, n, L):

@@ -28,6 +28,17 @@ def _gauss(m: int):
     w.setflags(write=False)
     return x, w
 
+def check_harmonics(harmonics) -> int | None:
+    """A declared harmonic bound: None or an integer >= 0."""
+    if harmonics is None:
+        return None
+    if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)) \
+            or harmonics < 0:
+        raise InputError("harmonics", harmonics, "None or an integer >= 0 (the highest "
+                         "harmonic of A(t) the model can have)")
+    return int(harmonics)
+
+
 class PeriodicSystem:
     """A periodic coefficient matrix ``A(t)`` of period ``T``.
 
@@ -46,6 +57,12 @@ class PeriodicSystem:
         A label used in reprs and plots.
     check : bool
         Check squareness, finiteness and periodicity (``A(0) == A(T)``) on construction.
+    harmonics : int, optional
+        A bound the model guarantees: ``A(t)`` is a trigonometric polynomial of degree at
+        most ``harmonics`` in ``2 pi t / T`` (exactly, or with higher harmonics below
+        ``1e-13`` of the largest). The automatic first step guess then samples ``A`` at
+        the fewest even points that resolve it without aliasing (16 up to 7 harmonics,
+        32 up to 15) instead of 64; nothing else changes. Leave it out when in doubt.
 
     Examples
     --------
@@ -67,10 +84,12 @@ class PeriodicSystem:
         edges: Sequence[float] | None = None,
         name: str | None = None,
         check: bool = True,
+        harmonics: int | None = None,
     ):
         if not callable(A):
             raise InputError("A", type(A).__name__, "a callable A(t) returning an (n, n) array")
         period = check_period(period)
+        self._harmonics = check_harmonics(harmonics)
         self._A = A
         self._period = period
         self.vectorized = bool(vectorized)
@@ -106,6 +125,11 @@ class PeriodicSystem:
     def n(self) -> int:
         """Number of states."""
         return self._n
+
+    @property
+    def harmonics(self) -> int | None:
+        """The model's bound on the harmonic degree of ``A`` (None: unknown)."""
+        return self._harmonics
 
     @property
     def edges(self) -> tuple[float, ...]:

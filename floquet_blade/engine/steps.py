@@ -198,7 +198,8 @@ def _quantize(N: int) -> int:
     return -(-N >> e) << e if N > 0 else N
 
 
-def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0):
+def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0,
+                    harmonics=None):
     """Automatic steps chosen for each system on its own, so that a system's result does not
     depend on the batch it is computed in (bit for bit).
 
@@ -209,7 +210,7 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0):
     count, and ``probe`` the samples of ``A`` at :func:`probe_times_auto`.
     """
     meth = METHODS[method]
-    probe = sampler(probe_times_auto(T, t0))
+    probe = sampler(probe_times_auto(T, t0, harmonics))
     nfev = probe.shape[-3]
     P = probe.shape[0]
     max_steps = min(max_steps, _memory_steps(n, 1))
@@ -287,21 +288,48 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0):
     return out, nfev, probe
 
 
-def probe_times_auto(T: float, t0: float) -> np.ndarray:
-    """Where the automatic step count samples ``A`` first (64 samples over the period)."""
-    return t0 + T * np.arange(64) / 64
+#: the automatic first guess's even samples of ``A`` over the period (its FFT sees
+#: harmonics up to 31), unless the model bounds the harmonics (``harmonics``)
+PROBE_SAMPLES = 64
+#: the fewest samples of the first guess: its spectral-radius bound takes every m/4-th
+PROBE_MIN = 16
+
+
+def probe_size(harmonics: int | None = None) -> int:
+    """How many even samples the automatic first guess takes: 64, or for ``A`` of at most
+    ``harmonics`` harmonics the smallest power of two ``m >= 16`` with ``m > 2 harmonics``
+    (its FFT then sees every harmonic unaliased, and the trapezoid rule for ``int tr A`` on
+    ``m`` or on ``m/2`` samples is exact), at most 64.
+
+    >>> probe_size(), probe_size(2), probe_size(7), probe_size(8), probe_size(40)
+    (64, 16, 16, 32, 64)
+    """
+    if harmonics is None:
+        return PROBE_SAMPLES
+    m = PROBE_MIN
+    while m <= 2 * harmonics and m < PROBE_SAMPLES:
+        m *= 2
+    return m
+
+
+def probe_times_auto(T: float, t0: float, harmonics: int | None = None) -> np.ndarray:
+    """Where the automatic step count samples ``A`` first (:func:`probe_size` even samples
+    over the period: 64 unless the model bounds ``A``'s harmonics)."""
+    m = probe_size(harmonics)
+    return t0 + T * np.arange(m) / m
 
 
 def _probe_trace(probe: np.ndarray, period: float):
-    """``int tr A`` from the 64 even samples the automatic first guess takes
-    (``probe (..., 64, n, n)``), and whether to trust it, per system.
+    """``int tr A`` from the ``m`` even samples the automatic first guess takes
+    (``probe (..., m, n, n)``, :func:`probe_size`: 64, or 16 or 32 for a model that bounds
+    its harmonics), and whether to trust it, per system.
 
-    With no kink inside the period the trapezoid rule on 64 even samples is exact for the
-    harmonics of ``tr A`` below 64; it is kept for a system when the rule on every other
-    sample (32) agrees with it to 1e-13 of the integral's scale (a jump at the seam, or
-    harmonics up to 32 and beyond, fail that and go to the Gauss rule).
+    With no kink inside the period the trapezoid rule on ``m`` even samples is exact for
+    the harmonics of ``tr A`` below ``m``; it is kept for a system when the rule on every
+    other sample (``m/2``) agrees with it to 1e-13 of the integral's scale (a jump at the
+    seam, or harmonics up to ``m/2`` and beyond, fail that and go to the Gauss rule).
     """
-    tr = np.trace(probe, axis1=-2, axis2=-1).real               # (..., 64)
+    tr = np.trace(probe, axis1=-2, axis2=-1).real               # (..., m)
     t64 = period * np.mean(tr, axis=-1)
     t32 = period * np.mean(tr[..., ::2], axis=-1)
     ok = np.abs(t64 - t32) <= 1e-13 * period * np.max(np.abs(tr), axis=-1) + 1e-300
@@ -358,19 +386,21 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
         Qc, steps_c, N = Q, grid.size - 1, N_new
 
 
-def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edges, t0):
+def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edges, t0,
+               harmonics=None):
     """A fixed-step method at the given or an automatic step count, with its check.
 
     ``batch`` is the number of systems sampled together (None: read it from the samples).
     Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`) and the
-    samples of ``A`` the first guess took (64 even ones with automatic steps, else 16).
+    samples of ``A`` the first guess took (:func:`probe_size` even ones with automatic steps,
+    else 16).
     """
     meth = METHODS[method]
     nfev = 0
 
     if steps is None:
-        probe = sampler(t0 + T * np.arange(64) / 64)
-        nfev += 64
+        probe = sampler(probe_times_auto(T, t0, harmonics))
+        nfev += probe.shape[-3]
         P = batch if batch is not None else (probe.shape[0] if probe.ndim == 4 else 1)
         max_steps = min(max_steps, _memory_steps(n, P))
         scale = _balance(probe)

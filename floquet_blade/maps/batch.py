@@ -63,8 +63,9 @@ class _System:
     """What one evaluation group needs: ``A_batch``, ``n``, ``period``, ``edges``, ``kinds``."""
 
     def __init__(self, A_batch, n, period, edges=(), kinds=None, subset=None, weights=None,
-                 size=None):
+                 size=None, harmonics=None):
         self.A_batch, self.n, self.period = A_batch, int(n), float(period)
+        self.harmonics = harmonics  # the model's bound on A's harmonics (None: unknown)
         self.edges = tuple(edges or ())
         self.kinds = tuple(kinds) if kinds is not None else None
         self._subset = subset
@@ -82,7 +83,7 @@ class _System:
         def A_some(t):
             return np.asarray(self.A_batch(t))[members]
         return _System(A_some, self.n, self.period, self.edges, self.kinds,
-                       weights=self.weights, size=len(members))
+                       weights=self.weights, size=len(members), harmonics=self.harmonics)
 
     def single(self, i: int) -> "_System":
         """The system of member ``i`` alone (to isolate a failing point)."""
@@ -109,7 +110,8 @@ def _case_group(case, points: list[dict], spec: _Spec) -> _System:
 
         rb = build_rotor_batch(case, points)
         return _System(rb.A_batch, rb.n, rb.period, rb.edges, size=len(points),
-                       subset=lambda ms: _case_group(case, [points[i] for i in ms], spec))
+                       subset=lambda ms: _case_group(case, [points[i] for i in ms], spec),
+                       harmonics=getattr(rb, "harmonics", None))
 
     if spec.needs_trim:  # an elastic lag blade on C_T: trimmed point, its own structure
         from ..rotor.elastic_lag_trim import trimmed_case
@@ -371,7 +373,7 @@ def _floquet_points(system: _System, kw: Mapping[str, Any]) -> list:
     from ..engine.floquet import floquet_batch
 
     return floquet_batch(system.A_batch, system.period, n=system.n,
-                         edges=system.edges or None, **kw)
+                         edges=system.edges or None, harmonics=system.harmonics, **kw)
 
 
 def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndarray]:

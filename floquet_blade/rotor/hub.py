@@ -178,6 +178,26 @@ class _Params:
         self._const = None
         del ref
 
+    def harmonics(self) -> int | None:
+        """The highest harmonic of ``A(psi)`` common to the batch's rotors, when the model
+        bounds it: 2 when the mass matrix's 2 x 2 Schur complement is constant in ``psi``,
+        else None (unknown: the engine then samples enough to see).
+
+        The complement is ``diag(M_x, M_y) - sum_k (S_k^2 / I_k) [[sin^2, -sin cos],
+        [-sin cos, cos^2]](psi_k)``, whose ``psi``-dependent part is
+        ``sum_k w_k exp(2 i psi_k)`` with ``w_k = S_k^2 / I_k``: zero for ``Nb >= 3``
+        blades alike in ``w_k`` (dampers, springs and hinge offsets may differ). Then
+        ``M^-1`` has harmonics 0 and 1 and ``A`` at most 2. The fuselage's roll and pitch
+        couple through the same ``sin psi_k, cos psi_k`` (times the hub height), so the
+        condition is the same with them. Two-bladed rotors are left unknown.
+        """
+        if self.nb < 3:
+            return None
+        w = self.S ** 2 / self.I                                           # (P, nb)
+        phase = np.exp(2j * TWO_PI * np.arange(self.nb) / self.nb)
+        var = np.abs(w @ phase)
+        return 2 if bool(np.all(var <= 1e-14 * np.sum(w, axis=1))) else None
+
     def labels(self) -> list[str]:
         nb = self.nb
         q = [f"zeta_{k}" for k in range(1, nb + 1)] + ["x_h", "y_h"] + list(self.rotations)
@@ -443,8 +463,10 @@ class RotorSystem(PeriodicSystem):
         #: the blades' lag coordinates: ``()`` for rigid blades (one angle ``zeta``), the
         #: labels ``("L1", ...)`` of an elastic blade's
         self.coordinates = tuple(getattr(params, "coords", ()))
+        bound = getattr(params, "harmonics", None)
         super().__init__(lambda psi: params.assemble(psi)[0], TWO_PI, vectorized=True,
-                         name=f"{case.name} rotor on hub")
+                         name=f"{case.name} rotor on hub",
+                         harmonics=bound() if bound is not None else None)
 
     def __repr__(self) -> str:
         return (f"<RotorSystem {self.case.name!r} Nb={self.blades} n={self.n} "
@@ -493,6 +515,8 @@ class RotorBatch:
     period: float = TWO_PI
     edges: tuple = ()
     kinds: Any = None
+    #: the highest harmonic of ``A`` the model guarantees for every rotor (None: unknown)
+    harmonics: int | None = None
 
 
 _HUB_KEYS = {"k_x", "k_y", "c_x", "c_y", "m_x", "m_y"}
@@ -571,7 +595,7 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
                     getattr(params, "M" + attr[-1])[:] = v + mb
                 else:
                     getattr(params, attr.replace("_", ""))[:] = v
-            return RotorBatch(params.assemble, params.n)
+            return RotorBatch(params.assemble, params.n, harmonics=params.harmonics())
         for i, p in enumerate(points):
             for key in sorted(p, key=per_blade_last):
                 v, (attr, blades) = p[key], fast[key]
@@ -582,9 +606,9 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
                     getattr(params, "M" + attr[-1])[i] = v + mb
                 else:
                     getattr(params, attr.replace("_", ""))[i] = v
-        return RotorBatch(params.assemble, params.n)
+        return RotorBatch(params.assemble, params.n, harmonics=params.harmonics())
     cases = [base.with_(**p) if p else base for p in points]
     for c in cases:
         _check(c)
     params = _Params(cases)
-    return RotorBatch(params.assemble, params.n)
+    return RotorBatch(params.assemble, params.n, harmonics=params.harmonics())
