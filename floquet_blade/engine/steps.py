@@ -145,11 +145,17 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
 
 
 def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: float,
-                        balance: np.ndarray | None) -> np.ndarray:
+                        balance: np.ndarray | None, harmonics: int | None = None
+                        ) -> np.ndarray:
     """:func:`_initial_steps` for each system of a probe ``(P, m, n, n)`` on its own
-    samples (vectorized across the systems; each count is what the system alone gets)."""
+    samples (vectorized across the systems; each count is what the system alone gets).
+
+    ``harmonics``: the models' bound on the harmonics of ``A``, taken as the harmonic
+    content instead of the FFT's (no fewer steps than the FFT would give)."""
     P, m = probe.shape[0], probe.shape[-3]
     sub = probe[:, :: max(1, m // 4), :, :]  # the 4 azimuths of _initial_steps
+    if harmonics is not None:
+        return _steps_from(sub, np.full(P, int(harmonics)), period, meth, rtol, balance)
     flat = probe.reshape(P, m, -1)
     # harmonic content: only the entries that vary need a transform (a constant entry has
     # its harmonic 0 alone, of size m |a|, which sets the significance threshold)
@@ -169,6 +175,14 @@ def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: f
                                          np.maximum.reduceat(mag, starts, axis=0))
     sig = spec > 1e-8 * np.maximum(spec.max(axis=-1, keepdims=True), 1e-300)
     K = np.max(np.where(sig, np.arange(H), 0), axis=-1)                       # (P,)
+    return _steps_from(sub, K, period, meth, rtol, balance)
+
+
+def _steps_from(sub: np.ndarray, K: np.ndarray, period: float, meth: _Method, rtol: float,
+                balance: np.ndarray | None) -> np.ndarray:
+    """The step counts of :func:`_initial_steps_each` from the 4 azimuths ``sub``
+    ``(P, 4, n, n)`` and the harmonic content ``K (P,)``."""
+    P = sub.shape[0]
     scale = (rtol / (DEFAULT_RTOL * ESTIMATE_SAFETY)) ** (1.0 / meth.order)
 
     def steps_for(rho, k):
@@ -215,7 +229,8 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0,
     P = probe.shape[0]
     max_steps = min(max_steps, _memory_steps(n, 1))
     scale = _balance(probe)
-    N = np.minimum([_quantize(k) for k in _initial_steps_each(probe, T, meth, rtol, scale)],
+    N = np.minimum([_quantize(k) for k in _initial_steps_each(probe, T, meth, rtol, scale,
+                                                               harmonics)],
                    max_steps).astype(int)
 
     def run(idx, counts, keep):
