@@ -43,18 +43,14 @@ from .heap import keep_heap
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
 from .periodic import PeriodicSystem, _gauss, as_system, check_harmonics, check_period, step_grid
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
-from .steps import (DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each,
-                    _probe_trace)
+from .steps import (DEFAULT_RTOL, EXPM_SHARE, MAX_STEPS, _check_steps, _integrate,
+                    _integrate_each, _probe_trace)
 
 __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
            "monodromy_factors"]
 
 #: a result whose checks exceed this is flagged (status 1)
 CHECK_TOL = 1e-6
-#: share of ``rtol`` the truncation of the step exponentials may take over a period (each
-#: of ``N`` steps ``EXPM_SHARE * rtol / N`` relative to its exponential, a bound): the Taylor
-#: degree and squarings then follow from the accuracy asked for, not from round-off
-EXPM_SHARE = 0.01
 
 _OPTIONS = {"rtol", "atol", "integrator", "max_steps", "refine", "chunks", "resolve"}
 DEFAULT_CHUNKS = 256
@@ -238,7 +234,6 @@ def _opt(x):
 TRACE_INTERVALS = 8
 
 
-
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
             estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None,
@@ -411,8 +406,7 @@ def floquet(
                        keep_factors=False, resolve=False)
 
     keep_heap()  # the temporaries' memory stays for the next call (engine/heap.py)
-    sampler = system.sample
-    nfev = 0
+    sampler, nfev = system.sample, 0
     F, grid, Q, change, est, k, probe = _integrate(
         sampler, T, system.n, 1, method, steps, rtol, max_steps, refine, all_edges, t0,
         getattr(system, "harmonics", None), expm_share=EXPM_SHARE)

@@ -28,6 +28,11 @@ EPS = float(np.finfo(float).eps)
 ESTIMATE_SAFETY = 1.5
 #: a refinement aims at this fraction of ``rtol`` (the prediction's own margin)
 REFINE_TARGET = 0.6
+#: share of ``rtol`` the truncation of the step exponentials may take over a period in
+#: :func:`floquet` (each of ``N`` steps ``EXPM_SHARE * rtol / N`` relative to its
+#: exponential, a bound): the Taylor degree and squarings then follow from the accuracy
+#: asked for, not from round-off (``expm_batch``'s ``tol``)
+EXPM_SHARE = 0.01
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
 
