@@ -13,12 +13,12 @@ torsion mode it lowers the norm, and so the squarings, by a factor of about ten.
 
 With ``tol`` (:func:`floquet` passes a share of its ``rtol`` per step) the degree (8, 12 or
 16: 4, 5 or 6 products) and the squarings are the cheapest whose truncation error is below
-``tol`` relative to the exponential, from a bound that uses the norms of ``X^2, X^3, X^4``
-(which the evaluation needs anyway) rather than of ``X`` alone,
-``||X^k|| <= ||X^4||^q ||X^r||`` for ``k = 4 q + r`` (Al-Mohy and Higham's observation that
-``||X^k||^(1/k)`` is often far below ``||X||``): on the 80-state damped benchmark
-(``||X||_1 = 1.5``, ``||X^4||_1^(1/4) = 0.57``) degree 12 and no squaring, 5 products
-instead of 7.
+``tol`` relative to the exponential, from a bound that uses the norm of ``X^4`` (which the
+evaluation needs anyway) as well as that of ``X``, ``||X^k|| <= ||X^4||^q ||X||^r`` for
+``k = 4 q + r`` (Al-Mohy and Higham's observation that ``||X^k||^(1/k)`` is often far
+below ``||X||``), one choice for the stack from its largest norms: on the 80-state damped
+benchmark (``||X||_1 = 1.5``, ``||X^4||_1^(1/4) = 0.57``) degree 12 and no squaring, 5
+products instead of 7.
 """
 
 from __future__ import annotations
@@ -109,11 +109,12 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None,
     return Y.reshape(shape)
 
 
-#: ``tol`` is used from this many states on and only when some matrix would need a
+#: ``tol`` is used from this many states on (above the compiled kernels' sizes, so that the
+#: numpy twin of a kernel stays bitwise the same) and only when some matrix would need a
 #: squaring at degree 16 (``||X||_1 > 0.8``); otherwise the degree-16 polynomial alone, as
-#: without ``tol``: the norm of ``X^4`` and the choice cost about one 80 x 80 product a
-#: matrix, which is all a lower degree saves when no squaring is avoided
-TOL_FROM = 32
+#: without ``tol``: the norm of ``X^4`` costs about one product a matrix, which is all a
+#: lower degree saves when no squaring is avoided
+TOL_FROM = 17
 #: degrees of :func:`_expm_tol` (Paterson-Stockmeyer with ``X^2, X^3, X^4``: ``m / 4 + 2``
 #: products)
 TOL_DEGREES = (8, 12, 16)
@@ -122,55 +123,56 @@ TOL_DEGREES = (8, 12, 16)
 THETA_MAX = 1.6
 
 
-def _tail_terms(m: int):
-    """``(q, r, 1 / k!)`` of the terms ``k = 4 q + r > m`` of :func:`_tail_bound`."""
-    k = np.arange(m + 1, m + 33)
-    inv = np.array([1.0 / math.factorial(int(j)) for j in k])
-    return k // 4, k % 4, inv
+_INV_FACT = [1.0 / math.factorial(k) for k in range(60)]
 
 
-_TERMS = {m: _tail_terms(m) for m in (8, 12, 16)}
+def _tail_bound(n1: float, n4: float, m: int) -> float:
+    """A bound on ``||sum_{k > m} X^k / k!||_1`` (``m`` a multiple of 4) from the 1-norms
+    ``n1`` of ``X`` and ``n4`` of ``X^4``: ``||X^(4q + r)|| <= ||X^4||^q ||X||^r``, 24 terms
+    (for ``||X|| <= THETA_MAX`` the rest is below ``1e-30`` of the first)."""
+    pw = (1.0, n1, n1 * n1, n1 * n1 * n1)
+    total = 0.0
+    for k in range(m + 1, m + 25):
+        total += n4 ** (k // 4) * pw[k % 4] * _INV_FACT[k]
+    return total
 
 
-def _tail_bound(n1, n4, m: int) -> np.ndarray:
-    """A bound on ``||sum_{k > m} X^k / k!||_1`` (``m`` 8, 12 or 16) from the 1-norms of
-    ``X`` and ``X^4`` (arrays ``(B,)``): ``||X^(4q + r)|| <= ||X^4||^q ||X||^r``, 32 terms
-    (the rest is below ``1e-30`` of the first for the norms allowed here)."""
-    q, r, inv = _TERMS[m]
-    return np.sum(n4[None, :] ** q[:, None] * n1[None, :] ** r[:, None] * inv[:, None], axis=0)
+def _choose(n1: float, n4: float, tol: float) -> tuple[int, int]:
+    """The cheapest ``(degree, squarings)`` of :func:`_expm_tol` for the norms ``n1`` of
+    ``X`` and ``n4`` of ``X^4`` (the largest of a stack: the bound grows with both)."""
+    if not (math.isfinite(n1) and math.isfinite(n4)):
+        return 16, 0
+    s_min = max(0, math.ceil(math.log2(n1 / THETA_MAX))) if n1 > THETA_MAX else 0
+    best = None
+    for m in TOL_DEGREES:
+        for s in range(s_min, s_min + 64):
+            f = 2.0 ** s
+            if f * _tail_bound(n1 / f, n4 / f ** 4, m) <= tol * math.exp(-n1 / f):
+                break
+        if best is None or m // 4 + 2 + s < best[0]:
+            best = (m // 4 + 2 + s, m, s)
+        if s == s_min:
+            break                                 # a higher degree cannot need fewer squarings
+    return best[1], best[2]
 
 
 def _expm_tol(X: np.ndarray, tol: float, n1: np.ndarray) -> np.ndarray:
-    """:func:`expm_batch` of ``X (B, n, n)`` at the cheapest degree (common to the stack)
-    and squarings (per matrix) whose truncation error bound, amplified by the squarings,
-    is below ``tol`` times ``exp(-||X / 2^s||_1)`` (a lower bound on the norm of the
-    scaled exponential), with ``||X / 2^s||_1 <= THETA_MAX``."""
+    """:func:`expm_batch` of ``X (B, n, n)`` (1-norms ``n1``) at the cheapest degree and
+    squarings, common to the stack (:func:`_choose` on its largest norms), whose truncation
+    error bound, amplified by the squarings, is below ``tol`` times ``exp(-||X / 2^s||_1)``
+    (a lower bound on the norm of the scaled exponential), with ``||X / 2^s||_1 <=
+    THETA_MAX``."""
     n = X.shape[-1]
+    top = float(np.max(n1))
+    s0 = max(0, math.ceil(math.log2(top / THETA_MAX))) if THETA_MAX < top < np.inf else 0
+    if s0:                       # the squarings THETA_MAX asks for anyway, first (exact)
+        X, top = X / 2.0 ** s0, top / 2.0 ** s0
     X2 = X @ X
     X3 = X2 @ X
     X4 = X2 @ X2
-    n4 = np.abs(X4).sum(axis=-2).max(axis=-1)
-    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        s_min = np.where(n1 > THETA_MAX, np.ceil(np.log2(np.maximum(n1, 1e-300) / THETA_MAX)), 0)
-    best = None
-    for m in TOL_DEGREES:
-        s = s_min.copy()
-        for _ in range(64):
-            f = 2.0 ** s
-            with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-                err = f * _tail_bound(n1 / f, n4 / f ** 4, m)
-                bad = ~(err <= tol * np.exp(-n1 / f)) & np.isfinite(n1)
-            if not bad.any():
-                break
-            s = np.where(bad, s + 1, s)
-        cost = X.shape[0] * (m // 4 + 2) + float(np.sum(s))
-        if best is None or cost < best[0]:
-            best = (cost, m, s.astype(int))
-        if np.array_equal(s, s_min):
-            break                                 # a higher degree cannot need fewer squarings
-    _cost, m, s = best
-    if s.any():
-        f = (2.0 ** s)[:, None, None]                   # powers of two: exact scalings
+    m, sq = _choose(top, float(np.max(np.abs(X4).sum(axis=-2).max(axis=-1))), tol)
+    if sq:
+        f = 2.0 ** sq                                   # powers of two: exact scalings
         X, X2, X3, X4 = X / f, X2 / f ** 2, X3 / f ** 3, X4 / f ** 4
     c = _COEF
     tmp = np.empty_like(X)
@@ -192,10 +194,6 @@ def _expm_tol(X: np.ndarray, tol: float, n1: np.ndarray) -> np.ndarray:
     Y = block(c[m] * X4, b - 1)
     for j in range(b - 2, -1, -1):
         Y = block(X4 @ Y, j)
-    for j in range(int(s.max()) if s.size else 0):
-        idx = np.nonzero(s > j)[0]
-        if idx.size == Y.shape[0]:
-            Y = Y @ Y
-        else:
-            Y[idx] = Y[idx] @ Y[idx]
+    for _ in range(s0 + sq):
+        Y = Y @ Y
     return Y
