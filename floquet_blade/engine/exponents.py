@@ -297,28 +297,14 @@ def _harmonic_power(Z, t, period, s):
 
 
 def _resolve_direct(F, grid, V, s0, period, samples=None):
-    """:func:`_resolve` mode by mode (complex factors, and below ``PAIRED_FROM`` states).
-
-    The harmonic of a mode whose dominance the Parseval test of :func:`_certain_dominant`
-    settles is taken from there; the others get the full transform of :func:`_harmonics`
-    (the same harmonic numbers either way)."""
-    idx = _sample_indices(grid, samples or RESOLVE_SAMPLES)
-    t = grid[idx] - grid[0]
-    X = np.moveaxis(_trajectory(F, V, idx), -1, -3)  # (..., k, m, n)
-    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-        p = X * np.exp(-s0[..., :, None, None] * t[None, :, None])   # as in _harmonics
+    """:func:`_resolve` mode by mode (complex factors, and below ``PAIRED_FROM`` states:
+    there the FFT of every mode costs less than :func:`_certain_dominant`'s test)."""
+    modes = _modes_from(F, grid, V, s0, period, samples)
+    power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
+    j = _dominant(modes.harmonic_numbers, power)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        mean_square = np.mean(np.abs(p) ** 2, axis=-2)
-        ms = np.nan_to_num(mean_square / np.sum(mean_square, axis=-1, keepdims=True), nan=0.0)
-    j = np.zeros(s0.shape, dtype=int)
-    ok = np.zeros(s0.shape, dtype=bool)
-    if _uniform(t, period):
-        j, ok = _certain_dominant(np.swapaxes(p, -1, -2), mean_square)
-    if not ok.all():
-        rest = ~ok
-        modes = _harmonics(X[rest], t, period, s0[rest])               # (M, ...) modes
-        power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
-        j[rest] = _dominant(modes.harmonic_numbers, power)
+        ms = np.mean(np.abs(modes.periodic) ** 2, axis=-2)
+        ms = np.nan_to_num(ms / np.sum(ms, axis=-1, keepdims=True), nan=0.0)
     return s0 + 2j * np.pi * j / period, ms
 
 
@@ -370,11 +356,11 @@ def _dominant_harmonics(Z, t, period, s):
     the periodic parts of trajectories ``Z (..., K, n, m)``: :func:`_dominant` of
     :func:`_harmonic_power`, with the full transform only for the modes that
     :func:`_certain_dominant` leaves open (the same harmonic numbers)."""
-    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
-        p = Z * np.exp(-s[..., :, None, None] * t)                  # as in _harmonic_power
     if not _uniform(t, period):
         js, power, msq = _harmonic_power(Z, t, period, s)
         return _dominant(js, power), msq
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        p = Z * np.exp(-s[..., :, None, None] * t)                  # as in _harmonic_power
     a2 = p.real ** 2 + p.imag ** 2
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         mean_square = np.mean(a2, axis=-1)
