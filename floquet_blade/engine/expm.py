@@ -170,7 +170,8 @@ def _expm_tol(X: np.ndarray, tol: float, n1: np.ndarray) -> np.ndarray:
     X2 = X @ X
     X3 = X2 @ X
     X4 = X2 @ X2
-    m, sq = _choose(top, float(np.max(np.abs(X4).sum(axis=-2).max(axis=-1))), tol)
+    # (the s0 squarings amplify the polynomial's relative error 2^s0 times as well)
+    m, sq = _choose(top, float(np.max(np.abs(X4).sum(axis=-2).max(axis=-1))), tol / 2.0 ** s0)
     if sq:
         f = 2.0 ** sq                                   # powers of two: exact scalings
         X, X2, X3, X4 = X / f, X2 / f ** 2, X3 / f ** 3, X4 / f ** 4
