@@ -1,8 +1,9 @@
 """A model's bound on the harmonics of ``A(psi)`` (``PeriodicSystem(harmonics=K)``).
 
 Truth: the FFT of 256 even samples of ``A`` (it sees harmonics up to 127 unaliased). The
-rigid rotor on its hub declares ``harmonics = 2`` exactly when its mass matrix's 2 x 2
-Schur complement is constant in ``psi`` (``Nb >= 3`` blades alike in ``S_b^2 / I_b``,
+rotor on its hub declares ``harmonics = 2`` exactly when its mass matrix's Schur complement
+on the hub is constant in ``psi`` (``Nb >= 3`` blades alike in ``S_b^2 / I_b``, or for
+elastic blades in ``S . M_k^-1 S`` of their modes,
 with or without the fuselage's roll and pitch, ``docs/ground-resonance.md``); the FFT must
 then show nothing above harmonic 2 beyond round-off (1e-13 of the largest harmonic). Where
 the bound is not declared (a heavier or lighter blade, two blades) the FFT shows harmonics
@@ -32,7 +33,17 @@ DECLARED = {
                                              I_pitch=20000.0, k_pitch=5.0e6, c_pitch=2.0e4,
                                              height=1.5),
 }
+ELASTIC = fb.load_case("hammond1974_elastic")
+DECLARED.update({
+    "elastic blades, blade 4's damper off": ELASTIC.with_(**{"blades.4.lag_damper.c": 0.0}),
+    "elastic blades, fuselage roll": ELASTIC.with_(I_roll=5000.0, k_roll=2.0e6, c_roll=1.0e4,
+                                                   height=1.5),
+})
 UNDECLARED = {
+    # a stiffer blade has other mode shapes, so other modal masses and moments
+    "elastic blades, blade 3 stiffer in lag": ELASTIC.with_(**{"blades.3.EI_lag": 9.0e5}),
+    "elastic blades, blade 2 five per cent heavier": ELASTIC.with_(
+        **{"blades.2.mass_scale": 1.05}),
     "blade 2 five per cent heavier": HAMMOND.with_(**{"blades.2.mass_scale": 1.05}),
     "two blades": HAMMOND.with_(**{"rotor.blades": 2}),
     "fuselage roll, blade 3 lighter": HAMMOND.with_(I_roll=5000.0, k_roll=2.0e6, c_roll=1.0e4,
@@ -73,6 +84,8 @@ def test_map_batch_declares_the_bound_of_its_rotors():
     pts = [{"omega": 20.0, "lag_damper.c": 0.0}, {"omega": 30.0, "lag_damper.c": 3000.0}]
     assert build_rotor_batch(base, pts).harmonics == 2
     assert build_rotor_batch(UNDECLARED["two blades"], pts).harmonics is None
+    assert build_rotor_batch(DECLARED["elastic blades, blade 4's damper off"],
+                             pts).harmonics == 2
 
 
 def test_results_with_and_without_the_bound_agree():

@@ -115,6 +115,20 @@ def lag_frequency(case: Case, blade: int = 1) -> float:
     return math.sqrt(b.e_l * b.S_b / b.I_b + (b.k_spring + b.k) / (b.I_b * case.rotor.omega ** 2))
 
 
+def schur_bound(w: np.ndarray) -> int | None:
+    """2 when the hub's Schur complement ``M_u - sum_k w_k u_k u_k^T`` (``u_k`` linear in
+    ``sin psi_k, cos psi_k``) is constant in ``psi`` for every rotor of ``w (P, Nb)``, the
+    blades' weights: ``Nb >= 3`` and ``sum_k w_k exp(2 i psi_k) = 0`` (to 1e-14 of
+    ``sum w_k``); else None. ``A(psi)`` then has harmonics 0 to 2 only."""
+    w = np.asarray(w, dtype=float)
+    nb = w.shape[-1]
+    if nb < 3:
+        return None
+    phase = np.exp(2j * TWO_PI * np.arange(nb) / nb)
+    var = np.abs(w @ phase)
+    return 2 if bool(np.all(var <= 1e-14 * np.sum(np.abs(w), axis=-1))) else None
+
+
 class _Params:
     """Arrays of ``P`` rotors sharing ``Nb`` and their damper-state layout."""
 
@@ -191,12 +205,7 @@ class _Params:
         couple through the same ``sin psi_k, cos psi_k`` (times the hub height), so the
         condition is the same with them. Two-bladed rotors are left unknown.
         """
-        if self.nb < 3:
-            return None
-        w = self.S ** 2 / self.I                                           # (P, nb)
-        phase = np.exp(2j * TWO_PI * np.arange(self.nb) / self.nb)
-        var = np.abs(w @ phase)
-        return 2 if bool(np.all(var <= 1e-14 * np.sum(w, axis=1))) else None
+        return schur_bound(self.S ** 2 / self.I)
 
     def labels(self) -> list[str]:
         nb = self.nb
@@ -564,7 +573,7 @@ def build_rotor_batch(base: Case, points: Sequence[Mapping[str, Any]]) -> RotorB
         _check(base, rigid=False)
         cases = [base.with_(**p) if p else base for p in points]
         params = ElasticParams(cases)
-        return RotorBatch(params.assemble, params.n)
+        return RotorBatch(params.assemble, params.n, harmonics=params.harmonics())
     keys = {k for p in points for k in p}
     fast = {k: _fast_key(base, k) for k in keys}
     if points and all(v is not None for v in fast.values()):

@@ -307,6 +307,14 @@ class ElasticParams:
             w += [nb * Mi] + [nb * Mi / 2] * (2 * ((nb - 1) // 2)) + ([nb * Mi] if nb % 2 == 0 else [])
         return np.array(w + list(np.diag(self.Mu[0])))
 
+    def harmonics(self) -> int | None:
+        """2 when the hub's Schur complement is constant in ``psi`` (``Nb >= 3`` blades
+        alike in ``S . M_k^-1 S`` of their modes: dampers may differ; a stiffness change
+        changes the modes), else None, as for rigid blades (:func:`floquet_blade.rotor.hub.schur_bound`)."""
+        from .hub import schur_bound
+
+        return schur_bound(self._constants()[3])
+
     # -- assembly ------------------------------------------------------------------------
     def _constants(self):
         if self._const is not None:
