@@ -124,13 +124,13 @@ def _harmonics(X, t, period, s):
     """
     m = t.size
     p = X * np.exp(-s[..., :, None, None] * t[None, :, None])
-    if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
+    if _uniform(t, period):
         # uniform samples: the discrete Fourier transform is exactly the trapezoid rule
         H = max(1, (m - 1) // 2)
         js = np.arange(-H, H + 1)
-        if _fft_friendly(m):
+        if _fft_friendly(m) and m > DFT_UP_TO:
             c = np.fft.fft(p, axis=-2)[..., js % m, :] / m
-        else:  # a large prime factor: the DFT as one matrix product per mode
+        else:  # few samples, or a large prime factor: one matrix product per mode
             q = np.ascontiguousarray(np.swapaxes(p, -1, -2))
             c = np.swapaxes(q @ _dft(m), -1, -2)
         return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
@@ -247,6 +247,13 @@ def _dominant(js: np.ndarray, power: np.ndarray) -> np.ndarray:
 FFT_PRIME = 50
 
 
+#: up to this many samples the harmonics come from one product with the DFT matrix
+#: rather than an FFT (31 samples of a 12-state system's 12 modes: 28 against 83 us with
+#: the FFT's reordering; 144 to 3200 rows of 16 or 31 samples: 0.25-0.75 of the FFT's
+#: time, of 32 or more about the same or slower; the same trapezoid sums, other round-off)
+DFT_UP_TO = 31
+
+
 def _fft_friendly(m: int) -> bool:
     """Whether ``m`` has no prime factor above ``FFT_PRIME``."""
     f = 2
@@ -281,9 +288,9 @@ def _harmonic_power(Z, t, period, s):
     H = max(1, (m - 1) // 2)
     js = np.arange(-H, H + 1)
     q = p   # (..., K, n, m): one product per mode, its shape the same in any batch
-    if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
+    if _uniform(t, period):
         # uniform samples: the discrete Fourier transform is the trapezoid rule
-        if _fft_friendly(m):
+        if _fft_friendly(m) and m > DFT_UP_TO:
             c = np.fft.fft(q, axis=-1)[..., js % m] / m
         else:
             c = q @ _dft(m)
@@ -311,7 +318,8 @@ def _resolve_direct(F, grid, V, s0, period, samples=None):
 def _uniform(t: np.ndarray, period: float) -> bool:
     """Whether the sample times ``t`` are ``period * arange(m) / m`` (to 1e-12 of it)."""
     m = t.size
-    return bool(np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period))
+    return bool(np.max(np.abs(t - period * np.arange(m) / m), initial=0.0)
+                <= 1e-12 * period)
 
 
 #: the harmonic found by :func:`_certain_dominant` must hold this much more than half

@@ -62,9 +62,9 @@ class PeriodicSystem:
         most ``harmonics`` in ``2 pi t / T`` (exactly, or with higher harmonics below
         ``1e-13`` of the largest). The automatic first step guess then samples ``A`` at
         the fewest even points that resolve it without aliasing (16 up to 7 harmonics,
-        32 up to 15) instead of 64 (``floquet_batch`` also takes the bound as the
-        harmonic content instead of an FFT: never fewer steps); the results are the
-        same to round-off. Leave it out when in doubt.
+        32 up to 15) instead of 64 and takes the bound as the harmonic content instead
+        of an FFT (never fewer steps); the results are the same to round-off. Leave it
+        out when in doubt.
 
     Examples
     --------

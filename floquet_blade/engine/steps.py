@@ -119,7 +119,7 @@ def _power_bound(sub: np.ndarray, balance) -> np.ndarray:
         return norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
 
 def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float,
-                   balance: np.ndarray | None = None) -> int:
+                   balance: np.ndarray | None = None, harmonics: int | None = None) -> int:
     """A first step count from the spectral radius and harmonic content of sampled A.
 
     ``balance`` (the diagonal of :func:`_balance`, optional) gives a cheap upper bound on
@@ -127,15 +127,19 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
     the step count that bound implies is no more than the harmonic one, the eigenvalues
     are not needed (the result is the same). Otherwise, from ``RADIUS_FROM`` states on, the
     largest radius of the 4 samples comes from as few ``eigvals`` as the bounds allow
-    (:func:`_largest_radius`, the same number).
+    (:func:`_largest_radius`, the same number). ``harmonics``: the model's bound on the
+    harmonics of ``A``, taken as the harmonic content (as :func:`_initial_steps_each`).
     """
     sub = sample[..., :: max(1, sample.shape[-3] // 4), :, :]  # 4 azimuths suffice for a guess
     # harmonic content: highest significant harmonic of the sampled entries
-    m = sample.shape[-3]
-    spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
-    spec = spec.reshape(-1, spec.shape[-2], spec.shape[-1]).max(axis=(0, 2))
-    sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
-    K = int(sig.max()) if sig.size else 0
+    if harmonics is not None:
+        K = int(harmonics)
+    else:
+        m = sample.shape[-3]
+        spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
+        spec = spec.reshape(-1, spec.shape[-2], spec.shape[-1]).max(axis=(0, 2))
+        sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
+        K = int(sig.max()) if sig.size else 0
     # (h_rho was tuned for DEFAULT_RTOL on the plain Richardson estimate)
     scale = (rtol / (DEFAULT_RTOL * ESTIMATE_SAFETY)) ** (1.0 / meth.order)
 
@@ -487,7 +491,7 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
         P = batch if batch is not None else (probe.shape[0] if probe.ndim == 4 else 1)
         max_steps = min(max_steps, _memory_steps(n, P))
         scale = _balance(probe)
-        N1 = min(_initial_steps(probe, T, meth, rtol, scale), max_steps)
+        N1 = min(_initial_steps(probe, T, meth, rtol, scale, harmonics), max_steps)
     else:
         probe = sampler(t0 + T * np.arange(16) / 16)
         nfev += 16
