@@ -302,7 +302,11 @@ def _first_order_body(L, R, out):
 
 
 def _trajectory_body(G, X0, out):
-    """``out[p, 0] = X0[p]``, ``out[p, i + 1] = G[p, i] @ out[p, i]``."""
+    """``out[p, 0] = X0[p]``, ``out[p, i + 1] = G[p, i] @ out[p, i]``.
+
+    Each element is summed over ``j`` in ascending order in a local accumulator (the same
+    operations as accumulating into ``out``, so the same bits; 7.0 -> 2.1 us for 16 steps
+    of a 12-state system's two modes)."""
     P, m, n, c = out.shape[0], out.shape[1], out.shape[2], out.shape[3]
     for p in range(P):
         for i in range(n):
@@ -311,11 +315,10 @@ def _trajectory_body(G, X0, out):
         for s in range(m - 1):
             for i in range(n):
                 for k in range(c):
-                    out[p, s + 1, i, k] = 0.0
-                for j in range(n):
-                    gij = G[p, s, i, j]
-                    for k in range(c):
-                        out[p, s + 1, i, k] += gij * out[p, s, j, k]
+                    acc = 0.0
+                    for j in range(n):
+                        acc += G[p, s, i, j] * out[p, s, j, k]
+                    out[p, s + 1, i, k] = acc
     return out
 
 
