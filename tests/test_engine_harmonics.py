@@ -114,3 +114,39 @@ def test_resolution_equals_the_full_transform_of_every_mode(n):
                                res.exponents_principal + 2j * np.pi * j / res.period,
                                rtol=0, atol=1e-12)
     assert np.any(j != 0)
+
+
+@pytest.mark.parametrize("steps, edges", [(16, None), (31, None), (69, None), (200, None),
+                                          (40, (1.0, 2.5))])
+def test_direct_resolution_equals_the_modes_transform(steps, edges):
+    """``_resolve_direct`` forms only the harmonics' power (DFT product up to
+    ``DFT_UP_TO`` samples, else the FFT's state sums; non-uniform samples through
+    :func:`exponents._harmonics`): its harmonic and mean squares equal those of the
+    rule applied to :meth:`FloquetResult.modes`' full harmonics, mode by mode."""
+    import floquet_blade as fb
+
+    n = 8
+    rng = np.random.default_rng(steps)
+    B = rng.standard_normal((n, n)) / np.sqrt(n) + np.diag(rng.uniform(-1, 0, n))
+    W = np.diag(np.linspace(0.3, 3.1, n // 2))
+    B[: n // 2, n // 2:] += W
+    B[n // 2:, : n // 2] -= W
+    C = 0.4 * rng.standard_normal((n, n)) / np.sqrt(n)
+
+    def A(t):
+        t = np.atleast_1d(t)
+        return B + np.cos(t)[:, None, None] * C + np.sin(2 * t)[:, None, None] * C.T
+
+    sys = fb.PeriodicSystem(A, 2 * np.pi, vectorized=True, edges=edges)
+    res = fb.floquet(sys, steps=steps, refine=False, warn=False)
+    s, ms = exponents._resolve_direct(res.factors, res.grid, res.eigenvectors,
+                                      res.exponents_principal, res.period)
+    modes = exponents._modes_from(res.factors, res.grid, res.eigenvectors,
+                                  res.exponents_principal, res.period)
+    power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
+    j = exponents._dominant(modes.harmonic_numbers, power)
+    np.testing.assert_array_equal(s, res.exponents_principal + 2j * np.pi * j / res.period)
+    ref = np.mean(np.abs(modes.periodic) ** 2, axis=-2)
+    np.testing.assert_allclose(ms, ref / ref.sum(axis=-1, keepdims=True), rtol=1e-13,
+                               atol=1e-15)
+    assert np.any(j != 0)
