@@ -28,6 +28,10 @@ DECLARED = {
                                             "lag_damper.c": (4000.0, 2000.0),
                                             "lag_damper.k": (2.0e5, 1.0e5)}),
     "five blades, anisotropic hub": HAMMOND.with_(**{"rotor.blades": 5, "k_y": 9.0e5}),
+    # mistuned in a pair of neighbours: sum_k w_k exp(2 i psi_k) = w - w + w' - w' = 0
+    # (exp(i psi_k) would not vanish: the bound is on the second harmonic, not the first)
+    "blades 3 and 4 heavier": HAMMOND.with_(**{"blades.3.mass_scale": 1.05,
+                                               "blades.4.mass_scale": 1.05}),
     "fuselage roll and pitch": HAMMOND.with_(I_roll=5000.0, k_roll=2.0e6, c_roll=1.0e4,
                                              I_pitch=20000.0, k_pitch=5.0e6, c_pitch=2.0e4,
                                              height=1.5),
@@ -35,6 +39,10 @@ DECLARED = {
 UNDECLARED = {
     "blade 2 five per cent heavier": HAMMOND.with_(**{"blades.2.mass_scale": 1.05}),
     "two blades": HAMMOND.with_(**{"rotor.blades": 2}),
+    # opposite blades alike: sum_k w_k exp(i psi_k) = 0 but sum_k w_k exp(2 i psi_k)
+    # = 2 (w - w') is not
+    "blades 2 and 4 heavier": HAMMOND.with_(**{"blades.2.mass_scale": 1.05,
+                                               "blades.4.mass_scale": 1.05}),
     "fuselage roll, blade 3 lighter": HAMMOND.with_(I_roll=5000.0, k_roll=2.0e6, c_roll=1.0e4,
                                                     height=1.5,
                                                     **{"blades.3.mass_scale": 0.97}),
