@@ -541,6 +541,46 @@ def test_aerodynamic_coupling_equals_differences_of_the_nonlinear_loads(changes)
             assert np.abs(got - want).max() < 1e-7 * scale, (k0, jj, got, want)
 
 
+@pytest.mark.parametrize("changes", [
+    {"mu": 0.25, "theta_0": 0.12, "aero.reversed_flow": False},
+    {"mu": 0.3, "theta_0": 0.12},                        # the reversed-flow boundary on
+])
+def test_aerodynamic_body_on_body_terms_equal_differences_of_the_nonlinear_loads(changes):
+    """The body's own columns (displacements, rates) on the body's rows: the rotor's
+    aerodynamic force and moment from the body's motion (its rates and translation
+    velocities, the free stream's tilt with the pitch attitude, the steady force turning
+    with the body), summed over the blades, against central differences of the nonlinear
+    loads of :func:`_aero_loads` (forward flight, about the periodic equilibrium; hinge
+    offset, hub height, coning, lag and roll and pitch all non-zero). The library's
+    aerodynamic part is ``R(aero) - R(no aero)``: the tilt of the steady force in the
+    translations counts the aerodynamic force only there, as the reference's turned force
+    does."""
+    system = fb.build_rotor(_ar_case(**changes))
+    rot = system._rotor
+    nb, N, nh = rot.nb, rot.N, rot.nh
+    psi = 0.3 if "aero.reversed_flow" in changes else 4.3
+    _, R1, _ = system.second_order(np.array([psi]))
+    _, R0, _ = system.second_order(np.array([psi]), aero=False)
+    dR = (R1 - R0)[0]
+    hsl = 1e-6
+    scale = rot.blades[0].blade.gamma * rot.blades[0].I_b
+    u0 = np.zeros(nh)
+    Xs = [rot.blades[k0].eq.state(np.array([psi + TWO_PI * k0 / nb]))[0][:4]
+          for k0 in range(nb)]
+    for col in range(2 * nh):
+        du = np.zeros(2 * nh)
+        du[col] = hsl
+        want = np.zeros(nh)
+        for k0 in range(nb):
+            _, gp = _aero_loads(rot, k0, psi, Xs[k0], u0 + du[:nh], u0 + du[nh:])
+            _, gm = _aero_loads(rot, k0, psi, Xs[k0], u0 - du[:nh], u0 - du[nh:])
+            want += (gp - gm) / (2 * hsl)
+        gcol = 2 * nb + col if col < nh else N + 2 * nb + col - nh
+        got = dR[2 * nb:N, gcol]
+        assert np.abs(want).max() > 1e-4 * scale or col < 2      # the term is there
+        assert np.abs(got - want).max() < 1e-7 * scale, (col, got, want)
+
+
 def test_pitch_attitude_tilts_the_free_stream():
     """Nose up in forward flight: the air comes up through the disc by ``mu theta``; with no
     pitch, inflow or drag (so no motion), the flap force per pitch angle is
