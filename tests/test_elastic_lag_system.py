@@ -293,6 +293,33 @@ def test_every_in_plane_term_against_johnsons_loads_integrated_by_quad():
     np.testing.assert_allclose(K, Kq, rtol=1e-8, atol=1e-9 * np.max(np.abs(Kq)))
 
 
+def test_steady_generalized_loads_and_thrust_against_johnsons_loads_integrated_by_quad():
+    """The equilibrium's right-hand side ``Q_i = int [(h_i + e_sigma th_i) F_z0 - g_i F_x0] dr``
+    and the thrust ``int F_z0 dr`` at the operating point of the terms' case (steady
+    deflection with rates, twist, a tapered chord, x_ea = 0.3 and kappa = 0.42 so that the
+    lift's arm ``e_sigma`` is non-zero on both flow sides, cyclic pitch, mu = 0.4 with
+    reversed flow inboard), against Johnson's loads written out here and integrated by
+    scipy quad_vec (rtol 1e-11; 8 Gauss points per interval are exact for these
+    polynomials)."""
+    from scipy.integrate import quad_vec
+
+    case, gs, n, psi, op, r0, r1, breaks, local = _term_setup()
+    la = LagAero(case, gs, gauss_points=8)
+    Q = la.generalized_loads(np.array([psi]), op)[0]
+    T = la.thrust(np.array([psi]), op)[0]
+
+    def integrand(r):
+        Fz, Fx, e_arm, h, th, g, _, _ = local(r, np.zeros(n), np.zeros(n))
+        assert e_arm != 0.0
+        return np.concatenate([(h + e_arm * th) * Fz - g * Fx, [Fz]])
+
+    want = quad_vec(integrand, r0, r1, points=breaks, epsabs=0, epsrel=1e-11, limit=400)[0]
+    # every kind of coordinate is loaded (the torsion rows by the arm e_sigma)
+    assert np.min(np.abs(want[:n])) > 1e-6 * np.max(np.abs(want[:n]))
+    np.testing.assert_allclose(Q, want[:n], rtol=1e-9, atol=1e-10 * np.max(np.abs(want[:n])))
+    assert abs(T - want[n]) < 1e-9 * abs(want[n])
+
+
 def test_the_reversed_flow_boundary_term_against_a_moving_boundary_quadrature():
     """F_x jumps at U_T = 0 (reversed flow: sigma U_P^2); a lag perturbation moves the
     boundary. The generalized in-plane forces integrated by quad_vec on either side of the
