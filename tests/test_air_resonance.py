@@ -143,6 +143,11 @@ def _compare(lagrange, system, psi, motion=None):
                                          "body-blade": (body, blade),
                                          "body-body": (body, body)}.items()}
         res[name + "diff"] = A_ - B_
+    # the blades' own mass (I_b diag(cos^2 zeta, 1)) scales their rows against the body's
+    # loads on them: compared too (their C, K blocks are the isolated blade's, with its
+    # aerodynamics)
+    bb = np.ix_(blade, blade)
+    res["M"]["blade-blade"] = float(np.abs(Ml[bb] - Ms[bb]).max() / np.abs(Ms).max())
     return res, dHz, M
 
 
