@@ -409,3 +409,52 @@ def test_a_structural_case_out_of_range_gets_a_finding_not_a_traceback():
     (f,) = plausibility.findings(case)
     assert f.key == "blade.mass" and "kg/m" in f.hint
 
+
+
+@pytest.mark.parametrize("base", [FULL, HAMMOND], ids=["elastic", "rigid"])
+def test_lag_frequency_counts_the_dampers_parallel_stiffness(base):
+    """``fb.lag_frequency`` (the isolated blade's lag frequencies with the damper's parallel
+    stiffness ``k``) against the rotor's own collective and differential lag modes, which
+    never move the hub (Nb = 4): with a hydraulic damper's ``k`` and no viscous part they
+    are undamped at exactly those frequencies; the spring raises them."""
+    from floquet_blade.rotor.hub import lag_frequency
+
+    case = base.with_(**{"lag_damper.model": "hydraulic", "lag_damper.c": 0.0,
+                         "lag_damper.k": 6.0e4})
+    res = fb.multiblade(case)
+    f = sorted(m.exponent.imag for m in res.modes if "collective" in m.name
+               or "differential" in m.name)
+    nu = (elastic_lag_frequencies(case) if base is FULL
+          else np.array([lag_frequency(case)]))
+    assert f == pytest.approx(np.repeat(nu, 2), rel=1e-10)
+    plain = base.with_(**{"lag_damper.c": 0.0})
+    nu0 = elastic_lag_frequencies(plain) if base is FULL else np.array([lag_frequency(plain)])
+    assert nu[0] > nu0[0] * (1 + 1e-3)
+
+
+def test_structural_damping_of_the_lag_coordinates_reaches_the_rotor():
+    """``model.damping_ratio`` (modal viscous damping of the generalized coordinates): the
+    collective and differential lag modes (hub-free, Nb = 4, no lag damper) have the
+    isolated blade's damped roots ``nu (-z +- i sqrt(1 - z^2))`` per rev (the lag block's
+    ``M``, ``K`` are diagonal to 1e-10 of their entries, so the modal closed form holds to
+    that order), and every blade's quadratic eigenvalues ``det(s^2 M + s C + K) = 0``
+    exactly."""
+    z = 0.03
+    case = HE.with_(**{"model.damping_ratio": z, "lag_damper.c": 0.0})
+    b = elastic_blades(case)[0]
+    om = case.rotor.omega
+    assert np.abs(b.C).max() > 0
+    nu = elastic_lag_frequencies(case)
+    res = fb.multiblade(case)
+    s = np.array([m.exponent for m in res.modes if "collective" in m.name
+                  or "differential" in m.name])
+    s = s[np.argsort(s.imag)]
+    want = np.repeat(nu * (-z + 1j * math.sqrt(1 - z * z)), 2)
+    assert np.max(np.abs(s - want) / np.abs(want)) < 1e-8
+    n = b.n
+    Z, I = np.zeros((n, n)), np.eye(n)
+    A = np.block([[Z, I], [-np.linalg.solve(b.M, b.K), -np.linalg.solve(b.M, b.C)]]) / om
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(lam.imag)]
+    assert np.max(np.abs(np.repeat(lam, 2) - s) / np.abs(s)) < 1e-10
