@@ -320,6 +320,30 @@ def test_steady_generalized_loads_and_thrust_against_johnsons_loads_integrated_b
     assert abs(T - want[n]) < 1e-9 * abs(want[n])
 
 
+def test_hover_equilibrium_balances_the_loads_at_its_own_deflection():
+    """Hover: the steady deflection ``q_0`` balances the structure against Johnson's loads
+    evaluated at ``q_0`` itself (pitch ``theta_0 + twist + th . q_0``, inflow ``lambda``):
+    ``K_s q_0 = Q(q_0)``, with ``Q`` the generalized loads (checked against quad above).
+    The loads are linear in the pitch at a fixed ``U_P``, so this holds exactly when the
+    equilibrium's linear solve carries every aerodynamic stiffness of ``q`` (flap-torsion,
+    in-plane); its residual is the solve's round-off, ``n eps |K| |q_0|``. The terms' case
+    in hover: torsion loaded through the lift's arm, so the elastic twist changes the loads
+    (by 3.6 % here)."""
+    case = _term_case().with_(mu=0.0, theta_1c=0.0, theta_1s=0.0)
+    gs = fb.generalized(case)
+    eq = elastic_lag_equilibrium(case, gs)
+    assert eq.hover
+    n = gs.n
+    la = LagAero(case, gs)
+    zero = np.zeros((1, n))
+    Q = la.generalized_loads(np.array([0.0]), OperatingPoint(eq.inflow, eq.q0[None], zero))[0]
+    Q0 = la.generalized_loads(np.array([0.0]), OperatingPoint(eq.inflow, zero, zero))[0]
+    Ks = np.asarray(gs.K)
+    scale = np.abs(Ks).max() * np.abs(eq.q0).max()
+    assert np.abs(Q - Q0).max() > 1e-2 * np.abs(Q).max()          # the twist matters
+    assert np.abs(Ks @ eq.q0 - Q).max() < 64 * n * np.finfo(float).eps * scale
+
+
 def test_the_reversed_flow_boundary_term_against_a_moving_boundary_quadrature():
     """F_x jumps at U_T = 0 (reversed flow: sigma U_P^2); a lag perturbation moves the
     boundary. The generalized in-plane forces integrated by quad_vec on either side of the
