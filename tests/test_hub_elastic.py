@@ -61,7 +61,8 @@ def _as_elastic(case):
     {"lag_damper.model": "hydraulic", "lag_damper.k": 3.0e5, "hub.I_roll": 4000.0,
      "hub.k_roll": 2.0e6, "hub.c_roll": 1.0e4, "hub.I_pitch": 9000.0, "hub.k_pitch": 5.0e6,
      "hub.height": 1.5, "blades.2.lag_damper.c": 1000.0},
-], ids=["hammond", "one-off-spring", "elastomer", "roll-pitch"])
+    {"k_y": 9.0e5, "m_y": 5000.0, "c_y": 4.0e4, "blades.2.mass_scale": 1.07},
+], ids=["hammond", "one-off-spring", "elastomer", "roll-pitch", "anisotropic-mistuned"])
 def test_one_rigid_mode_is_the_rigid_rotor_exactly(changes):
     case = HAMMOND.with_(**changes)
     rigid = fb.build_rotor(case)
