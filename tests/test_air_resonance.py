@@ -116,8 +116,8 @@ def _compare(lagrange, system, psi, motion=None):
     blade = list(range(2 * nb))
     Ms, Cs, Ks = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N))
     dHz = 0.0
-    bl = rot.blades[0]
     for k0 in range(nb):
+        bl = rot.blades[k0]                 # each blade its own (a mistuned rotor)
         pk = np.array([psi + TWO_PI * k0 / nb])
         if motion is None:
             X = bl.eq.state(pk)
@@ -164,6 +164,22 @@ def test_inertial_coupling_equals_the_lagrangian_in_hover(lagrange):
                 # exact expressions: round-off only (matrices of size ~1)
                 assert err < 1e-12, (psi, name, blk, err)
         assert np.abs(M - M.T).max() < 1e-15 * np.abs(M).max()
+
+
+def test_inertial_coupling_equals_the_lagrangian_for_a_mistuned_rotor(lagrange):
+    """Blade 2 heavier (its own m_b, S_b, I_b and equilibrium): the blades' hinge-offset
+    masses no longer cancel in the body's rows (``sum_k m_k e j_k``, ``sum_k S_k ...``),
+    which the isotropic rotor cannot show."""
+    m_b, S_b, I_b = fb.load_case("air_resonance").rigid_blade()
+    system = fb.build_rotor(_ar_case(**{"blades.2.m_b": 1.2 * m_b, "blades.2.S_b": 1.15 * S_b,
+                                        "blades.2.I_b": 1.1 * I_b}))
+    rot = system._rotor
+    assert not system.isotropic and rot.blades[1].m_b > rot.blades[0].m_b
+    for psi in (0.0, 1.9):
+        res, _, M = _compare(lagrange, system, psi)
+        for name in "MCK":
+            for blk, err in res[name].items():
+                assert err < 1e-12, (psi, name, blk, err)
 
 
 def test_inertial_coupling_equals_the_lagrangian_about_a_periodic_motion(lagrange):
