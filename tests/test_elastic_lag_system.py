@@ -344,6 +344,58 @@ def test_hover_equilibrium_balances_the_loads_at_its_own_deflection():
     assert np.abs(Ks @ eq.q0 - Q).max() < 64 * n * np.finfo(float).eps * scale
 
 
+def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain():
+    """Forward flight: the collocation (harmonic balance) solution ``q_0(psi)`` of
+    ``Omega^2 M q'' + Omega C(psi) q' + K(psi) q = Q(psi)`` (the blade and its loads
+    linearized at ``q = 0``: structure, flap-torsion and in-plane aerodynamics, the lag
+    damper's ``E phi phi^T``, ``D phi phi^T``) against the same equations integrated in
+    the time domain by DOP853 from ``q_0(0)``, ``q_0'(0)`` over one revolution: the
+    trajectory is ``q_0(psi)`` (bound: the collocation's own interpolation error, at least
+    1e-9, times the growth of an initial error over a revolution, a factor of 10). The
+    terms' case with a viscous lag damper with a parallel spring, reversed flow off (a
+    smooth A: fast convergence of both methods), no non-circulatory loads (no aerodynamic
+    mass)."""
+    import dataclasses
+
+    from scipy.integrate import solve_ivp
+
+    base = _term_case()
+    case = dataclasses.replace(
+        base, rotor=dataclasses.replace(base.rotor, lag_damper=LagDamper(model="viscous",
+                                                                         c=3.0e3, k=4.0e4)),
+        aero=dataclasses.replace(base.aero, reversed_flow=False))
+    gs = fb.generalized(case)
+    eq = elastic_lag_equilibrium(case, gs)
+    assert not eq.hover and eq.interpolation_error < 1e-9
+    n, Om, mu = gs.n, case.rotor.omega, case.mu
+    la, am = LagAero(case, gs), AeroModel(case, gs)
+    assert not np.any(am.mass_poly())
+    Ms, Cs, Ks = (np.asarray(x, float) for x in (gs.M, gs.C, gs.K))
+    phi = np.asarray(gs.lag_hinge_angle, float)
+    P = np.outer(phi, phi)
+    zero = np.zeros((1, n))
+    op = OperatingPoint(eq.inflow, zero, zero)
+
+    def rhs(psi, y):
+        p = np.array([psi])
+        _, Ca, Ka = am.matrices(mu=mu, psi=p)
+        Cl, Kl = la.matrices(p, op, tilt=False)
+        C = Cs + Ca[0] + Cl[0] + 3.0e3 * P
+        K = Ks + Ka[0] + Kl[0] + 4.0e4 * P
+        Q = la.generalized_loads(p, op)[0]
+        q, dq = y[:n], y[n:]
+        return np.concatenate([dq, np.linalg.solve(Ms, Q - Om * C @ dq - K @ q) / Om ** 2])
+
+    q, dq = eq.state(np.array([0.0]))
+    psi = np.linspace(0.0, 2 * np.pi, 9)
+    sol = solve_ivp(rhs, (0.0, 2 * np.pi), np.concatenate([q[0], dq[0]]), method="DOP853",
+                    rtol=1e-11, atol=1e-13 * np.abs(eq.samples).max(), t_eval=psi)
+    want, _ = eq.state(psi)
+    scale = np.abs(eq.samples).max()
+    assert np.abs(eq.samples.max(axis=0) - eq.samples.min(axis=0)).max() > 1e-3 * scale
+    assert np.abs(sol.y[:n].T - want).max() < 10 * max(eq.interpolation_error, 1e-9) * scale
+
+
 def test_the_reversed_flow_boundary_term_against_a_moving_boundary_quadrature():
     """F_x jumps at U_T = 0 (reversed flow: sigma U_P^2); a lag perturbation moves the
     boundary. The generalized in-plane forces integrated by quad_vec on either side of the
