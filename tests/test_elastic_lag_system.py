@@ -344,25 +344,31 @@ def test_hover_equilibrium_balances_the_loads_at_its_own_deflection():
     assert np.abs(Ks @ eq.q0 - Q).max() < 64 * n * np.finfo(float).eps * scale
 
 
-def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain():
+@pytest.mark.parametrize("damper", [
+    LagDamper(model="viscous", c=3.0e3, k=4.0e4),
+    LagDamper(model="elastomeric", k_inf=2.0e4, k=(6.0e4,), c=(2.5e3,)),
+], ids=["viscous", "elastomeric"])
+def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(damper):
     """Forward flight: the collocation (harmonic balance) solution ``q_0(psi)`` of
-    ``Omega^2 M q'' + Omega C(psi) q' + K(psi) q = Q(psi)`` (the blade and its loads
-    linearized at ``q = 0``: structure, flap-torsion and in-plane aerodynamics, the lag
-    damper's ``E phi phi^T``, ``D phi phi^T``) against the same equations integrated in
-    the time domain by DOP853 from ``q_0(0)``, ``q_0'(0)`` over one revolution: the
-    trajectory is ``q_0(psi)`` (bound: the collocation's own interpolation error, at least
-    1e-9, times the growth of an initial error over a revolution, a factor of 10). The
-    terms' case with a viscous lag damper with a parallel spring, reversed flow off (a
-    smooth A: fast convergence of both methods), no non-circulatory loads (no aerodynamic
-    mass)."""
+    ``Omega^2 M q'' + Omega C(psi) q' + K(psi) q + phi C_d a = Q(psi)``,
+    ``Omega a' = A_d a + B_d phi . q`` (the blade and its loads linearized at ``q = 0``:
+    structure, flap-torsion and in-plane aerodynamics, the lag damper's
+    ``E phi phi^T``, ``D phi phi^T`` and internal states) against the same equations
+    integrated in the time domain by DOP853 from ``q_0(0)``, ``q_0'(0)`` (and the damper
+    states' periodic value, found by the same integration's monodromy) over one
+    revolution: the trajectory is ``q_0(psi)`` (bound: the collocation's own interpolation
+    error, at least 1e-9, times the growth of an initial error over a revolution, a factor
+    of 10). The terms' case with a lag damper, reversed flow off (a smooth A: fast
+    convergence of both methods), no non-circulatory loads (no aerodynamic mass)."""
     import dataclasses
 
     from scipy.integrate import solve_ivp
 
+    from floquet_blade.rotor.elastic_lag import _law
+
     base = _term_case()
     case = dataclasses.replace(
-        base, rotor=dataclasses.replace(base.rotor, lag_damper=LagDamper(model="viscous",
-                                                                         c=3.0e3, k=4.0e4)),
+        base, rotor=dataclasses.replace(base.rotor, lag_damper=damper),
         aero=dataclasses.replace(base.aero, reversed_flow=False))
     gs = fb.generalized(case)
     eq = elastic_lag_equilibrium(case, gs)
@@ -373,6 +379,8 @@ def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(
     Ms, Cs, Ks = (np.asarray(x, float) for x in (gs.M, gs.C, gs.K))
     phi = np.asarray(gs.lag_hinge_angle, float)
     P = np.outer(phi, phi)
+    law = _law(case)
+    nd = law.states
     zero = np.zeros((1, n))
     op = OperatingPoint(eq.inflow, zero, zero)
 
@@ -380,18 +388,32 @@ def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(
         p = np.array([psi])
         _, Ca, Ka = am.matrices(mu=mu, psi=p)
         Cl, Kl = la.matrices(p, op, tilt=False)
-        C = Cs + Ca[0] + Cl[0] + 3.0e3 * P
-        K = Ks + Ka[0] + Kl[0] + 4.0e4 * P
+        C = Cs + Ca[0] + Cl[0] + law.E * P
+        K = Ks + Ka[0] + Kl[0] + law.D * P
         Q = la.generalized_loads(p, op)[0]
-        q, dq = y[:n], y[n:]
-        return np.concatenate([dq, np.linalg.solve(Ms, Q - Om * C @ dq - K @ q) / Om ** 2])
+        q, dq, a = y[:n], y[n:2 * n], y[2 * n:]
+        f = Q - Om * C @ dq - K @ q - phi * float(np.dot(law.C, a)) if nd else \
+            Q - Om * C @ dq - K @ q
+        da = (law.A @ a + law.B * float(phi @ q)) / Om if nd else np.zeros(0)
+        return np.concatenate([dq, np.linalg.solve(Ms, f) / Om ** 2, da])
 
     q, dq = eq.state(np.array([0.0]))
+    a0 = np.zeros(nd)
+    if nd:   # the damper states' periodic value: a(2 pi) = a(0) along the periodic q_0
+        T = 2 * np.pi
+
+        def ode_a(psi, a):
+            qq, _ = eq.state(np.array([psi]))
+            return (law.A @ a + law.B * float(phi @ qq[0])) / Om
+        Phi = solve_ivp(lambda t, x: (law.A @ x.reshape(nd, nd)).ravel() / Om, (0, T),
+                        np.eye(nd).ravel(), rtol=1e-12, atol=1e-14).y[:, -1].reshape(nd, nd)
+        part = solve_ivp(ode_a, (0, T), np.zeros(nd), rtol=1e-12, atol=1e-16).y[:, -1]
+        a0 = np.linalg.solve(np.eye(nd) - Phi, part)
     psi = np.linspace(0.0, 2 * np.pi, 9)
-    sol = solve_ivp(rhs, (0.0, 2 * np.pi), np.concatenate([q[0], dq[0]]), method="DOP853",
-                    rtol=1e-11, atol=1e-13 * np.abs(eq.samples).max(), t_eval=psi)
-    want, _ = eq.state(psi)
     scale = np.abs(eq.samples).max()
+    sol = solve_ivp(rhs, (0.0, 2 * np.pi), np.concatenate([q[0], dq[0], a0]), method="DOP853",
+                    rtol=1e-11, atol=1e-13 * scale, t_eval=psi)
+    want, _ = eq.state(psi)
     assert np.abs(eq.samples.max(axis=0) - eq.samples.min(axis=0)).max() > 1e-3 * scale
     assert np.abs(sol.y[:n].T - want).max() < 10 * max(eq.interpolation_error, 1e-9) * scale
 
