@@ -459,3 +459,35 @@ def test_structural_damping_of_the_lag_coordinates_reaches_the_rotor():
     lam = lam[lam.imag > 0]
     lam = lam[np.argsort(lam.imag)]
     assert np.max(np.abs(np.repeat(lam, 2) - s) / np.abs(s)) < 1e-10
+
+
+def test_the_damper_acts_on_every_lag_coordinate_through_its_hinge_angle():
+    """The damper's moment loads each lag coordinate ``i`` by its hinge angle
+    ``g_i'(e_l)``, taken here from the structure's lag shapes just outboard of the lag
+    hinge (the shapes vanish inboard; their slope is linear on an element, so 1e-9 m out
+    changes it by about 1e-9 relative): the rotor's collective and differential lag modes
+    (hub-free, Nb = 4) are the roots of ``det(s^2 M + s (C + c g' g'^T) + K + k g' g'^T)``
+    of one blade, both coordinates damped."""
+    case = FULL.with_(**{"lag_damper.model": "hydraulic", "lag_damper.c": 2500.0,
+                         "lag_damper.k": 3.0e4})
+    gs = fb.generalized(case)
+    el = case.rotor.e_lag
+    lag = [i for i, k in enumerate(gs.kinds) if k == "lag"]
+    dg = np.asarray(gs.lag_shapes([el + 1e-9])[1], float)[lag, 0]
+    assert np.all(np.abs(dg) > 1e-3 * np.abs(dg).max())
+    b = elastic_blades(case)[0]
+    np.testing.assert_allclose(b.dg, dg, rtol=1e-7)
+    om, n = case.rotor.omega, b.n
+    Z, I = np.zeros((n, n)), np.eye(n)
+    P = np.outer(dg, dg)
+    A = np.block([[Z, I], [-np.linalg.solve(b.M, b.K + b.k * P),
+                           -np.linalg.solve(b.M, b.C + b.c * P)]]) / om
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(lam.imag)]
+    assert np.all(lam.real < -1e-4 * np.abs(lam))                 # each one damped
+    res = fb.multiblade(case)
+    s = np.array([m.exponent for m in res.modes if "collective" in m.name
+                  or "differential" in m.name])
+    s = s[np.argsort(s.imag)]
+    assert np.max(np.abs(np.repeat(lam, 2) - s) / np.abs(s)) < 1e-7
