@@ -79,8 +79,9 @@ def _trajectory_real(F: np.ndarray, X: np.ndarray, take: np.ndarray) -> np.ndarr
     """
     N, n = F.shape[-3], F.shape[-1]
     lengths = np.diff(np.concatenate([take, [N]]))
-    G = np.empty(F.shape[:-3] + (take.size, n, n), dtype=F.dtype)
-    for L in np.unique(lengths):  # one batched tree product per segment length (1 or 2)
+    G = F if take.size == N else np.empty(F.shape[:-3] + (take.size, n, n), dtype=F.dtype)
+    for L in np.unique(lengths) if take.size < N else ():  # (every boundary: G is F)
+        # one batched tree product per segment length (1 or 2)
         sel = np.nonzero(lengths == L)[0]
         idx = take[sel][:, None] + np.arange(L)[None, :]  # (segments, L)
         seg = F[..., idx, :, :]  # (..., segments, L, n, n)
@@ -123,13 +124,13 @@ def _harmonics(X, t, period, s):
     """
     m = t.size
     p = X * np.exp(-s[..., :, None, None] * t[None, :, None])
-    if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
+    if _uniform(t, period):
         # uniform samples: the discrete Fourier transform is exactly the trapezoid rule
         H = max(1, (m - 1) // 2)
         js = np.arange(-H, H + 1)
-        if _fft_friendly(m):
+        if _fft_friendly(m) and m > DFT_UP_TO:
             c = np.fft.fft(p, axis=-2)[..., js % m, :] / m
-        else:  # a large prime factor: the DFT as one matrix product per mode
+        else:  # few samples, or a large prime factor: one matrix product per mode
             q = np.ascontiguousarray(np.swapaxes(p, -1, -2))
             c = np.swapaxes(q @ _dft(m), -1, -2)
         return FloquetModes(t=t, periodic=p, harmonic_numbers=js, harmonics=c, exponents=s)
@@ -167,9 +168,11 @@ def _resolve(F, grid, V, s0, period, samples=None):
     Vf, sf = V.reshape(B, n, k), s0.reshape(B, k)
     Ff = np.broadcast_to(F, lead + F.shape[-3:]).reshape((B,) + F.shape[-3:])
     # partner[b, i] = j < i whose mode is exactly conjugate to mode i, else -1
-    same = np.all(Vf[:, :, :, None] == np.conj(Vf)[:, :, None, :], axis=1)      # (B, k, k)
-    same &= sf[:, :, None] == np.conj(sf)[:, None, :]
+    same = sf[:, :, None] == np.conj(sf)[:, None, :]                            # (B, k, k)
     same &= np.tri(k, k, -1, dtype=bool)[None]
+    bb, ii, jj = np.nonzero(same)   # conjugate exponents: compare those eigenvectors only
+    if bb.size:
+        same[bb, ii, jj] = np.all(Vf[bb, :, ii] == np.conj(Vf[bb, :, jj]), axis=-1)
     cplx = np.any(Vf.imag != 0, axis=1) | (sf.imag != 0)                          # (B, k)
     paired = same.any(axis=-1) & cplx
     partner = np.where(paired, np.argmax(same, axis=-1), -1)
@@ -200,14 +203,18 @@ def _resolve(F, grid, V, s0, period, samples=None):
             X[r, :, K:K + c.size] = Vp[r].imag[:, c]
             im_pos[r, c] = K + np.arange(c.size)
         Y = _trajectory_real(Ff[rows], X, idx)                          # (r, m, n, W)
-        Y = np.ascontiguousarray(np.transpose(Y, (0, 3, 2, 1)))          # (r, W, n, m)
-        has_im = (im_pos >= 0)[:, :, None, None]
-        Yi = np.take_along_axis(Y, np.maximum(im_pos, 0)[:, :, None, None], axis=1)
-        Z = Y[:, :K] + 1j * np.where(has_im, Yi, 0.0)                    # (r, K, n, m)
+        Yt = np.transpose(Y, (0, 3, 2, 1))                               # (r, W, n, m)
+        # Z = Re + i Im of each primary mode's trajectory, time last (r, K, n, m)
+        Z = np.empty((rows.size, K, n, idx.size), dtype=complex)
+        Z.real = Yt[:, :K]
+        Z.imag = 0.0
+        rr, cc = np.nonzero(im_pos >= 0)
+        if rr.size:
+            Z.imag[rr, cc] = Yt[rr, im_pos[rr, cc]]
         sp = np.take_along_axis(sf[rows], pcols, axis=-1)               # (r, K)
-        js, power, msq = _harmonic_power(Z, t, period, sp)
+        jd, msq = _dominant_harmonics(Z, t, period, sp)
         jrows = jh[rows]
-        np.put_along_axis(jrows, pcols, _dominant(js, power), axis=-1)
+        np.put_along_axis(jrows, pcols, jd, axis=-1)
         jh[rows] = jrows
         mrows = ms[rows]
         mrows[np.arange(rows.size)[:, None], pcols] = msq
@@ -238,6 +245,13 @@ def _dominant(js: np.ndarray, power: np.ndarray) -> np.ndarray:
 #: product per mode rather than an FFT (pocketfft's large-prime path: 67 samples of 80
 #: states' 40 modes took 7.0 ms by FFT, 5.2 ms as a product; 69 = 3 x 23 is fast either way)
 FFT_PRIME = 50
+
+
+#: up to this many samples the harmonics come from one product with the DFT matrix
+#: rather than an FFT (31 samples of a 12-state system's 12 modes: 28 against 83 us with
+#: the FFT's reordering; 144 to 3200 rows of 16 or 31 samples: 0.25-0.75 of the FFT's
+#: time, of 32 or more about the same or slower; the same trapezoid sums, other round-off)
+DFT_UP_TO = 31
 
 
 def _fft_friendly(m: int) -> bool:
@@ -274,9 +288,9 @@ def _harmonic_power(Z, t, period, s):
     H = max(1, (m - 1) // 2)
     js = np.arange(-H, H + 1)
     q = p   # (..., K, n, m): one product per mode, its shape the same in any batch
-    if np.allclose(t, period * np.arange(m) / m, rtol=0, atol=1e-12 * period):
+    if _uniform(t, period):
         # uniform samples: the discrete Fourier transform is the trapezoid rule
-        if _fft_friendly(m):
+        if _fft_friendly(m) and m > DFT_UP_TO:
             c = np.fft.fft(q, axis=-1)[..., js % m] / m
         else:
             c = q @ _dft(m)
@@ -289,15 +303,105 @@ def _harmonic_power(Z, t, period, s):
     return js, np.nan_to_num(power, nan=0.0, posinf=0.0), msq
 
 
+@np.errstate(over="ignore", invalid="ignore", under="ignore")
 def _resolve_direct(F, grid, V, s0, period, samples=None):
-    """:func:`_resolve` mode by mode (complex factors)."""
-    modes = _modes_from(F, grid, V, s0, period, samples)
-    power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
-    j = _dominant(modes.harmonic_numbers, power)
+    """:func:`_resolve` mode by mode (complex factors, and below ``PAIRED_FROM`` states:
+    there the FFT of every mode costs less than :func:`_certain_dominant`'s test).
+
+    With uniform samples only the harmonics' power is formed (the state sum of ``|c_j|^2``
+    before the ``-H..H`` harmonics are picked from the transform), not the harmonics
+    themselves (:func:`_harmonics`, which :meth:`FloquetResult.modes` keeps): the same
+    sums up to round-off, so the same dominant harmonic (ties within ``TIE`` are settled
+    by the rule, not by round-off)."""
+    idx = _sample_indices(grid, samples or RESOLVE_SAMPLES)
+    t = grid[idx] - grid[0]
+    m = t.size
+    X = np.moveaxis(_trajectory(F, V, idx), -1, -3)          # (..., k, m, n)
+    p = X * np.exp(-s0[..., :, None, None] * t[None, :, None])
+    if _uniform(t, period):
+        H = max(1, (m - 1) // 2)
+        js = np.arange(-H, H + 1)
+        if _fft_friendly(m) and m > DFT_UP_TO:
+            f = np.fft.fft(p, axis=-2)                            # (..., k, m, n)
+            power = np.sum(f.real ** 2 + f.imag ** 2, axis=-1)[..., js % m] / (m * m)
+        else:
+            c = np.ascontiguousarray(np.swapaxes(p, -1, -2)) @ _dft(m)   # (..., k, n, 2H+1)
+            power = np.sum(c.real ** 2 + c.imag ** 2, axis=-2)
+    else:
+        modes = _harmonics(X, t, period, s0)
+        js, power = modes.harmonic_numbers, modes.harmonic_power
+    power = np.nan_to_num(power, nan=0.0, posinf=0.0)
+    j = _dominant(js, power)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        ms = np.mean(np.abs(modes.periodic) ** 2, axis=-2)
+        ms = np.mean(p.real ** 2 + p.imag ** 2, axis=-2)
         ms = np.nan_to_num(ms / np.sum(ms, axis=-1, keepdims=True), nan=0.0)
     return s0 + 2j * np.pi * j / period, ms
+
+
+def _uniform(t: np.ndarray, period: float) -> bool:
+    """Whether the sample times ``t`` are ``period * arange(m) / m`` (to 1e-12 of it)."""
+    m = t.size
+    return bool(np.max(np.abs(t - period * np.arange(m) / m), initial=0.0)
+                <= 1e-12 * period)
+
+
+#: the harmonic found by :func:`_certain_dominant` must hold this much more than half
+#: of the mode's power (the full transform's round-off is about 1e-14 of it)
+CERTAIN_MARGIN = 1e-6
+
+
+@np.errstate(over="ignore", invalid="ignore", under="ignore")
+def _certain_dominant(p: np.ndarray, mean_square: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The dominant harmonic of periodic parts ``p (..., K, n, m)`` (uniform samples,
+    time last) where it is certain without the full transform: ``j (..., K)`` and
+    ``ok (..., K)``; ``mean_square (..., K, n)`` is ``mean |p|^2`` over time.
+
+    By Parseval the powers of all ``m`` harmonics of a mode sum to its mean square
+    ``sum_n mean |p|^2``. A harmonic holding more than ``1 / (2 - TIE)`` of it (times
+    ``1 + CERTAIN_MARGIN``) beats every other by more than ``TIE`` and by far more than
+    the transform's round-off, so :func:`_dominant` on the full transform returns it. The
+    candidate is the largest harmonic of the mode's largest state alone (``m^2``
+    operations a mode), and only that harmonic is transformed for all states (``n m``
+    instead of ``n m^2``). Modes that fail the test (``ok`` False) need the full
+    transform.
+    """
+    m = p.shape[-1]
+    H = max(1, (m - 1) // 2)
+    js = np.arange(-H, H + 1)
+    total = np.sum(mean_square, axis=-1)                                     # (..., K)
+    top = np.argmax(mean_square, axis=-1)                                    # (..., K)
+    row = np.take_along_axis(p, top[..., None, None], axis=-2)[..., 0, :]    # (..., K, m)
+    E = _dft(m)                                                              # (m, 2H + 1)
+    c = row @ E
+    guess = js[np.argmax(c.real ** 2 + c.imag ** 2, axis=-1)]                # (..., K)
+    e = E.T[guess + H]                                                       # (..., K, m)
+    cj = (p @ e[..., :, None])[..., 0]                                       # (..., K, n)
+    power = np.sum(cj.real ** 2 + cj.imag ** 2, axis=-1)
+    ok = (np.isfinite(total) & (total > 0) & np.isfinite(power)
+          & (power > total * (1.0 + CERTAIN_MARGIN) / (2.0 - TIE)))
+    return guess, ok
+
+
+def _dominant_harmonics(Z, t, period, s):
+    """The dominant harmonic ``(..., K)`` and normalised mean square ``(..., K, n)`` of
+    the periodic parts of trajectories ``Z (..., K, n, m)``: :func:`_dominant` of
+    :func:`_harmonic_power`, with the full transform only for the modes that
+    :func:`_certain_dominant` leaves open (the same harmonic numbers)."""
+    if not _uniform(t, period):
+        js, power, msq = _harmonic_power(Z, t, period, s)
+        return _dominant(js, power), msq
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        p = Z * np.exp(-s[..., :, None, None] * t)                  # as in _harmonic_power
+    a2 = p.real ** 2 + p.imag ** 2
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        mean_square = np.mean(a2, axis=-1)
+        msq = np.nan_to_num(mean_square / np.sum(mean_square, axis=-1, keepdims=True), nan=0.0)
+    j, ok = _certain_dominant(p, mean_square)
+    if not ok.all():
+        rest = ~ok
+        js, power, _ = _harmonic_power(Z[rest], t, period, s[rest])
+        j[rest] = _dominant(js, power)
+    return j, msq
 
 
 #: samples of each Floquet mode over the period used to resolve the exponents; every step

@@ -39,11 +39,12 @@ import numpy as np
 
 from ..errors import AccuracyWarning, InputError
 from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
+from .heap import keep_heap
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
 from .periodic import PeriodicSystem, _gauss, as_system, check_harmonics, check_period, step_grid
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
-from .steps import (DEFAULT_RTOL, MAX_STEPS, _check_steps, _integrate, _integrate_each,
-                    _probe_trace)
+from .steps import (DEFAULT_RTOL, EXPM_SHARE, MAX_STEPS, _check_steps, _integrate,
+                    _integrate_each, _probe_trace)
 
 __all__ = ["floquet", "floquet_batch", "FloquetResult", "FloquetModes", "METHODS",
            "monodromy_factors"]
@@ -233,7 +234,6 @@ def _opt(x):
 TRACE_INTERVALS = 8
 
 
-
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def _finish(*, system, method, period, t0, F, grid, Q, lam, V, used, trace_int, change,
             estimate=None, nfev, elapsed, rtol_check, keep_factors, resolve, resolved=None,
@@ -405,11 +405,11 @@ def floquet(
                        elapsed=time.perf_counter() - t_start, rtol_check=rtol_check,
                        keep_factors=False, resolve=False)
 
-    sampler = system.sample
-    nfev = 0
+    keep_heap()  # the temporaries' memory stays for the next call (engine/heap.py)
+    sampler, nfev = system.sample, 0
     F, grid, Q, change, est, k, probe = _integrate(
         sampler, T, system.n, 1, method, steps, rtol, max_steps, refine, all_edges, t0,
-        getattr(system, "harmonics", None))
+        getattr(system, "harmonics", None), expm_share=EXPM_SHARE)
     nfev += k
     # trace integral, independent of the method's own nodes: from the first guess's 64
     # samples when A has no kink inside the period (as floquet_batch), else Gauss-Legendre

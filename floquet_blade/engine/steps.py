@@ -28,6 +28,11 @@ EPS = float(np.finfo(float).eps)
 ESTIMATE_SAFETY = 1.5
 #: a refinement aims at this fraction of ``rtol`` (the prediction's own margin)
 REFINE_TARGET = 0.6
+#: share of ``rtol`` the truncation of the step exponentials may take over a period in
+#: :func:`floquet` (each of ``N`` steps ``EXPM_SHARE * rtol / N`` relative to its
+#: exponential, a bound): the Taylor degree and squarings then follow from the accuracy
+#: asked for, not from round-off (``expm_batch``'s ``tol``)
+EXPM_SHARE = 0.01
 #: a refinement that would store more factor bytes than this stops and is flagged instead
 MAX_FACTOR_BYTES = 2e9
 
@@ -114,21 +119,27 @@ def _power_bound(sub: np.ndarray, balance) -> np.ndarray:
         return norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
 
 def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float,
-                   balance: np.ndarray | None = None) -> int:
+                   balance: np.ndarray | None = None, harmonics: int | None = None) -> int:
     """A first step count from the spectral radius and harmonic content of sampled A.
 
     ``balance`` (the diagonal of :func:`_balance`, optional) gives a cheap upper bound on
     the spectral radius, ``rho(A) <= ||(D^-1 A D)^16||_1^(1/16)`` (four squarings); when
     the step count that bound implies is no more than the harmonic one, the eigenvalues
-    are not needed (the result is the same).
+    are not needed (the result is the same). Otherwise, from ``RADIUS_FROM`` states on, the
+    largest radius of the 4 samples comes from as few ``eigvals`` as the bounds allow
+    (:func:`_largest_radius`, the same number). ``harmonics``: the model's bound on the
+    harmonics of ``A``, taken as the harmonic content (as :func:`_initial_steps_each`).
     """
     sub = sample[..., :: max(1, sample.shape[-3] // 4), :, :]  # 4 azimuths suffice for a guess
     # harmonic content: highest significant harmonic of the sampled entries
-    m = sample.shape[-3]
-    spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
-    spec = spec.reshape(-1, spec.shape[-2], spec.shape[-1]).max(axis=(0, 2))
-    sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
-    K = int(sig.max()) if sig.size else 0
+    if harmonics is not None:
+        K = int(harmonics)
+    else:
+        m = sample.shape[-3]
+        spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
+        spec = spec.reshape(-1, spec.shape[-2], spec.shape[-1]).max(axis=(0, 2))
+        sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
+        K = int(sig.max()) if sig.size else 0
     # (h_rho was tuned for DEFAULT_RTOL on the plain Richardson estimate)
     scale = (rtol / (DEFAULT_RTOL * ESTIMATE_SAFETY)) ** (1.0 / meth.order)
 
@@ -137,11 +148,69 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
         return int(min(max(16, 4 * K, int(np.ceil(period / h))), MAX_STEPS))
 
     if balance is not None and sub.size:
-        bound = float(np.max(_power_bound(sub, balance))) * (1.0 + 1e-10)  # (round-off)
+        bounds = _power_bound(sub, balance) * (1.0 + 1e-10)            # (round-off)
+        bound = float(np.max(bounds))
         if np.isfinite(bound) and steps_for(bound) == steps_for(0.0):
             return steps_for(0.0)                                   # rho <= bound
+        if sub.shape[-1] >= RADIUS_FROM:
+            return steps_for(_largest_radius(sub, balance, bounds))
     rho = float(np.max(np.abs(np.linalg.eigvals(sub)))) if sub.size else 0.0
     return steps_for(rho)
+
+
+#: from this many states on, :func:`_initial_steps` solves as few samples' eigenvalues as
+#: the bounds allow (:func:`_largest_radius`; 5.6 -> 2.9 ms at 80 states, one sample
+#: instead of 4; below, ``eigvals`` of the 4 is cheaper than the bounds)
+RADIUS_FROM = 16
+#: squarings of the tighter spectral-radius bound of :func:`_largest_radius`
+#: (``||X^256||^(1/256)``: within 1 % of the radius on the benchmark systems)
+DEEP_SQUARINGS = 8
+
+
+def _largest_radius(sub: np.ndarray, balance: np.ndarray, bounds: np.ndarray) -> float:
+    """``max |eig(X)|`` over the samples ``X`` of ``sub (..., m, n, n)``, with the
+    eigenvalues of as few samples as the bounds allow (the same number as ``eigvals`` of
+    all of them: the largest of exact radii).
+
+    The sample of the largest upper bound ``bounds (..., m)`` (:func:`_power_bound`) is
+    solved first; a sample whose bound, or failing that a tighter one
+    (``DEEP_SQUARINGS`` squarings), is not above that radius cannot hold the maximum and
+    is skipped. ``eigvals`` of an 80 x 80 sample costs as much as about 150 of its
+    matrix products.
+    """
+    n = sub.shape[-1]
+    X = sub.reshape(-1, n, n)
+    b = np.asarray(bounds, dtype=float).reshape(-1)
+    d = np.broadcast_to(np.asarray(balance, dtype=float), sub.shape[:-1]).reshape(-1, n)
+    if not np.all(np.isfinite(b)):
+        return float(np.max(np.abs(np.linalg.eigvals(X))))
+    first = int(np.argmax(b))
+    rho = float(np.max(np.abs(np.linalg.eigvals(X[first]))))
+    rest = np.nonzero(b > rho)[0]
+    rest = rest[rest != first]
+    if rest.size:
+        deep = _deep_bound(X[rest], d[rest]) * (1.0 + 1e-10)
+        rest = rest[~(deep <= rho)]                     # (a NaN bound keeps the sample)
+    if rest.size:
+        rho = max(rho, float(np.max(np.abs(np.linalg.eigvals(X[rest])))))
+    return rho
+
+
+def _deep_bound(X: np.ndarray, d: np.ndarray, squarings: int = DEEP_SQUARINGS) -> np.ndarray:
+    """``||(D X D^-1)^(2^squarings)||_1^(2^-squarings) >= rho(X)`` for each ``X (k, n, n)``
+    with the balancing diagonal ``d (k, n)``; each power normalised to a unit 1-norm (no
+    overflow), the norms collected in logarithms."""
+    Y = X * (d[:, None, :] / d[:, :, None])
+    with np.errstate(all="ignore"):
+        norm = np.abs(Y).sum(axis=-2).max(axis=-1)
+        log_bound = np.log(norm)
+        Y = Y / np.where(norm > 0, norm, 1.0)[:, None, None]
+        for i in range(1, squarings + 1):
+            Y = Y @ Y
+            norm = np.abs(Y).sum(axis=-2).max(axis=-1)
+            log_bound = log_bound + np.log(norm) / 2.0 ** i
+            Y = Y / np.where(norm > 0, norm, 1.0)[:, None, None]
+        return np.exp(log_bound)
 
 
 def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: float,
@@ -402,10 +471,13 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
 
 
 def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edges, t0,
-               harmonics=None):
+               harmonics=None, expm_share: float | None = None):
     """A fixed-step method at the given or an automatic step count, with its check.
 
     ``batch`` is the number of systems sampled together (None: read it from the samples).
+    ``expm_share`` (optional): the share of ``rtol`` the step exponentials' truncation may
+    take over the period; a run of ``N`` steps allows ``expm_share * rtol / N`` in each
+    (``expm_batch``'s ``tol``). None: the exponentials to round-off.
     Returns ``F, grid, Q, change, estimate, nfev`` (see :func:`_select_steps`) and the
     samples of ``A`` the first guess took (:func:`probe_size` even ones with automatic steps,
     else 16).
@@ -419,7 +491,7 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
         P = batch if batch is not None else (probe.shape[0] if probe.ndim == 4 else 1)
         max_steps = min(max_steps, _memory_steps(n, P))
         scale = _balance(probe)
-        N1 = min(_initial_steps(probe, T, meth, rtol, scale), max_steps)
+        N1 = min(_initial_steps(probe, T, meth, rtol, scale, harmonics), max_steps)
     else:
         probe = sampler(t0 + T * np.arange(16) / 16)
         nfev += 16
@@ -430,7 +502,8 @@ def _integrate(sampler, T, n, batch, method, steps, rtol, max_steps, refine, edg
     block = _block_steps(probe.shape[0] if probe.ndim == 4 else 1, n)
 
     def compute(N):
-        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale, block)
+        tol = None if expm_share is None else expm_share * rtol / N
+        F, grid, k = monodromy_factors(sampler, T, N, method, edges, t0, scale, block, tol)
         return F, grid, _ordered_product(F), k
 
     F, grid, Q, change, est, k = _select_steps(compute, N1, meth.order, rtol, max_steps,
