@@ -418,6 +418,40 @@ def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(
     assert np.abs(sol.y[:n].T - want).max() < 10 * max(eq.interpolation_error, 1e-9) * scale
 
 
+def test_forward_flight_terms_tend_to_the_hover_terms_at_first_order():
+    """The perturbation terms of forward flight (``LagTerms.at``: in-plane aerodynamics
+    about the periodic equilibrium, its Coriolis ``G(q_0)`` and moving-slope terms, the
+    lag damper's ``E phi phi^T``, ``D phi phi^T``) tend to the hover path's constant
+    ``C``, ``K`` (built separately, ``lag_terms`` of the hover case) as ``mu -> 0``, with
+    an error of first order in ``mu`` (a factor of 10 per decade). The terms' case with a
+    viscous lag damper with a parallel spring, reversed flow and cyclic pitch off."""
+    import dataclasses
+
+    from floquet_blade.rotor.elastic_lag import lag_terms
+
+    base = _term_case()
+
+    def at(mu):
+        case = dataclasses.replace(
+            base, rotor=dataclasses.replace(base.rotor, lag_damper=LagDamper(
+                model="viscous", c=3.0e3, k=4.0e4)),
+            aero=dataclasses.replace(base.aero, reversed_flow=False),
+            flight=dataclasses.replace(base.flight, mu=mu, theta_1c=0.0, theta_1s=0.0))
+        t = lag_terms(case, fb.generalized(case))
+        assert (t.C is None) == (mu > 0)
+        return t.at(np.array([0.3, 2.0]))
+
+    C0, K0 = at(0.0)
+    errs = []
+    for mu in (1e-4, 1e-5):
+        C, K = at(mu)
+        errs.append([np.abs(C - C0).max() / np.abs(C0).max(),
+                     np.abs(K - K0).max() / np.abs(K0).max()])
+    errs = np.array(errs)
+    assert np.all(errs[1] < 1e-4)
+    assert np.all((8 < errs[0] / errs[1]) & (errs[0] / errs[1] < 12))
+
+
 def test_the_reversed_flow_boundary_term_against_a_moving_boundary_quadrature():
     """F_x jumps at U_T = 0 (reversed flow: sigma U_P^2); a lag perturbation moves the
     boundary. The generalized in-plane forces integrated by quad_vec on either side of the
