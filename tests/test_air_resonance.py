@@ -116,8 +116,8 @@ def _compare(lagrange, system, psi, motion=None):
     blade = list(range(2 * nb))
     Ms, Cs, Ks = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N))
     dHz = 0.0
-    bl = rot.blades[0]
     for k0 in range(nb):
+        bl = rot.blades[k0]                 # each blade its own (a mistuned rotor)
         pk = np.array([psi + TWO_PI * k0 / nb])
         if motion is None:
             X = bl.eq.state(pk)
@@ -143,6 +143,11 @@ def _compare(lagrange, system, psi, motion=None):
                                          "body-blade": (body, blade),
                                          "body-body": (body, body)}.items()}
         res[name + "diff"] = A_ - B_
+    # the blades' own mass (I_b diag(cos^2 zeta, 1)) scales their rows against the body's
+    # loads on them: compared too (their C, K blocks are the isolated blade's, with its
+    # aerodynamics)
+    bb = np.ix_(blade, blade)
+    res["M"]["blade-blade"] = float(np.abs(Ml[bb] - Ms[bb]).max() / np.abs(Ms).max())
     return res, dHz, M
 
 
@@ -159,6 +164,22 @@ def test_inertial_coupling_equals_the_lagrangian_in_hover(lagrange):
                 # exact expressions: round-off only (matrices of size ~1)
                 assert err < 1e-12, (psi, name, blk, err)
         assert np.abs(M - M.T).max() < 1e-15 * np.abs(M).max()
+
+
+def test_inertial_coupling_equals_the_lagrangian_for_a_mistuned_rotor(lagrange):
+    """Blade 2 heavier (its own m_b, S_b, I_b and equilibrium): the blades' hinge-offset
+    masses no longer cancel in the body's rows (``sum_k m_k e j_k``, ``sum_k S_k ...``),
+    which the isotropic rotor cannot show."""
+    m_b, S_b, I_b = fb.load_case("air_resonance").rigid_blade()
+    system = fb.build_rotor(_ar_case(**{"blades.2.m_b": 1.2 * m_b, "blades.2.S_b": 1.15 * S_b,
+                                        "blades.2.I_b": 1.1 * I_b}))
+    rot = system._rotor
+    assert not system.isotropic and rot.blades[1].m_b > rot.blades[0].m_b
+    for psi in (0.0, 1.9):
+        res, _, M = _compare(lagrange, system, psi)
+        for name in "MCK":
+            for blk, err in res[name].items():
+                assert err < 1e-12, (psi, name, blk, err)
 
 
 def test_inertial_coupling_equals_the_lagrangian_about_a_periodic_motion(lagrange):
@@ -539,6 +560,46 @@ def test_aerodynamic_coupling_equals_differences_of_the_nonlinear_loads(changes)
             want = (gp - gm) / (2 * hsl)
             got = dR[2 * nb:N, gcol]
             assert np.abs(got - want).max() < 1e-7 * scale, (k0, jj, got, want)
+
+
+@pytest.mark.parametrize("changes", [
+    {"mu": 0.25, "theta_0": 0.12, "aero.reversed_flow": False},
+    {"mu": 0.3, "theta_0": 0.12},                        # the reversed-flow boundary on
+])
+def test_aerodynamic_body_on_body_terms_equal_differences_of_the_nonlinear_loads(changes):
+    """The body's own columns (displacements, rates) on the body's rows: the rotor's
+    aerodynamic force and moment from the body's motion (its rates and translation
+    velocities, the free stream's tilt with the pitch attitude, the steady force turning
+    with the body), summed over the blades, against central differences of the nonlinear
+    loads of :func:`_aero_loads` (forward flight, about the periodic equilibrium; hinge
+    offset, hub height, coning, lag and roll and pitch all non-zero). The library's
+    aerodynamic part is ``R(aero) - R(no aero)``: the tilt of the steady force in the
+    translations counts the aerodynamic force only there, as the reference's turned force
+    does."""
+    system = fb.build_rotor(_ar_case(**changes))
+    rot = system._rotor
+    nb, N, nh = rot.nb, rot.N, rot.nh
+    psi = 0.3 if "aero.reversed_flow" in changes else 4.3
+    _, R1, _ = system.second_order(np.array([psi]))
+    _, R0, _ = system.second_order(np.array([psi]), aero=False)
+    dR = (R1 - R0)[0]
+    hsl = 1e-6
+    scale = rot.blades[0].blade.gamma * rot.blades[0].I_b
+    u0 = np.zeros(nh)
+    Xs = [rot.blades[k0].eq.state(np.array([psi + TWO_PI * k0 / nb]))[0][:4]
+          for k0 in range(nb)]
+    for col in range(2 * nh):
+        du = np.zeros(2 * nh)
+        du[col] = hsl
+        want = np.zeros(nh)
+        for k0 in range(nb):
+            _, gp = _aero_loads(rot, k0, psi, Xs[k0], u0 + du[:nh], u0 + du[nh:])
+            _, gm = _aero_loads(rot, k0, psi, Xs[k0], u0 - du[:nh], u0 - du[nh:])
+            want += (gp - gm) / (2 * hsl)
+        gcol = 2 * nb + col if col < nh else N + 2 * nb + col - nh
+        got = dR[2 * nb:N, gcol]
+        assert np.abs(want).max() > 1e-4 * scale or col < 2      # the term is there
+        assert np.abs(got - want).max() < 1e-7 * scale, (col, got, want)
 
 
 def test_pitch_attitude_tilts_the_free_stream():

@@ -293,6 +293,165 @@ def test_every_in_plane_term_against_johnsons_loads_integrated_by_quad():
     np.testing.assert_allclose(K, Kq, rtol=1e-8, atol=1e-9 * np.max(np.abs(Kq)))
 
 
+def test_steady_generalized_loads_and_thrust_against_johnsons_loads_integrated_by_quad():
+    """The equilibrium's right-hand side ``Q_i = int [(h_i + e_sigma th_i) F_z0 - g_i F_x0] dr``
+    and the thrust ``int F_z0 dr`` at the operating point of the terms' case (steady
+    deflection with rates, twist, a tapered chord, x_ea = 0.3 and kappa = 0.42 so that the
+    lift's arm ``e_sigma`` is non-zero on both flow sides, cyclic pitch, mu = 0.4 with
+    reversed flow inboard), against Johnson's loads written out here and integrated by
+    scipy quad_vec (rtol 1e-11; 8 Gauss points per interval are exact for these
+    polynomials)."""
+    from scipy.integrate import quad_vec
+
+    case, gs, n, psi, op, r0, r1, breaks, local = _term_setup()
+    la = LagAero(case, gs, gauss_points=8)
+    Q = la.generalized_loads(np.array([psi]), op)[0]
+    T = la.thrust(np.array([psi]), op)[0]
+
+    def integrand(r):
+        Fz, Fx, e_arm, h, th, g, _, _ = local(r, np.zeros(n), np.zeros(n))
+        assert e_arm != 0.0
+        return np.concatenate([(h + e_arm * th) * Fz - g * Fx, [Fz]])
+
+    want = quad_vec(integrand, r0, r1, points=breaks, epsabs=0, epsrel=1e-11, limit=400)[0]
+    # every kind of coordinate is loaded (the torsion rows by the arm e_sigma)
+    assert np.min(np.abs(want[:n])) > 1e-6 * np.max(np.abs(want[:n]))
+    np.testing.assert_allclose(Q, want[:n], rtol=1e-9, atol=1e-10 * np.max(np.abs(want[:n])))
+    assert abs(T - want[n]) < 1e-9 * abs(want[n])
+
+
+def test_hover_equilibrium_balances_the_loads_at_its_own_deflection():
+    """Hover: the steady deflection ``q_0`` balances the structure against Johnson's loads
+    evaluated at ``q_0`` itself (pitch ``theta_0 + twist + th . q_0``, inflow ``lambda``):
+    ``K_s q_0 = Q(q_0)``, with ``Q`` the generalized loads (checked against quad above).
+    The loads are linear in the pitch at a fixed ``U_P``, so this holds exactly when the
+    equilibrium's linear solve carries every aerodynamic stiffness of ``q`` (flap-torsion,
+    in-plane); its residual is the solve's round-off, ``n eps |K| |q_0|``. The terms' case
+    in hover: torsion loaded through the lift's arm, so the elastic twist changes the loads
+    (by 3.6 % here)."""
+    case = _term_case().with_(mu=0.0, theta_1c=0.0, theta_1s=0.0)
+    gs = fb.generalized(case)
+    eq = elastic_lag_equilibrium(case, gs)
+    assert eq.hover
+    n = gs.n
+    la = LagAero(case, gs)
+    zero = np.zeros((1, n))
+    Q = la.generalized_loads(np.array([0.0]), OperatingPoint(eq.inflow, eq.q0[None], zero))[0]
+    Q0 = la.generalized_loads(np.array([0.0]), OperatingPoint(eq.inflow, zero, zero))[0]
+    Ks = np.asarray(gs.K)
+    scale = np.abs(Ks).max() * np.abs(eq.q0).max()
+    assert np.abs(Q - Q0).max() > 1e-2 * np.abs(Q).max()          # the twist matters
+    assert np.abs(Ks @ eq.q0 - Q).max() < 64 * n * np.finfo(float).eps * scale
+
+
+@pytest.mark.parametrize("damper", [
+    LagDamper(model="viscous", c=3.0e3, k=4.0e4),
+    LagDamper(model="elastomeric", k_inf=2.0e4, k=(6.0e4,), c=(2.5e3,)),
+], ids=["viscous", "elastomeric"])
+def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(damper):
+    """Forward flight: the collocation (harmonic balance) solution ``q_0(psi)`` of
+    ``Omega^2 M q'' + Omega C(psi) q' + K(psi) q + phi C_d a = Q(psi)``,
+    ``Omega a' = A_d a + B_d phi . q`` (the blade and its loads linearized at ``q = 0``:
+    structure, flap-torsion and in-plane aerodynamics, the lag damper's
+    ``E phi phi^T``, ``D phi phi^T`` and internal states) against the same equations
+    integrated in the time domain by DOP853 from ``q_0(0)``, ``q_0'(0)`` (and the damper
+    states' periodic value, found by the same integration's monodromy) over one
+    revolution: the trajectory is ``q_0(psi)`` (bound: the collocation's own interpolation
+    error, at least 1e-9, times the growth of an initial error over a revolution, a factor
+    of 10). The terms' case with a lag damper, reversed flow off (a smooth A: fast
+    convergence of both methods), no non-circulatory loads (no aerodynamic mass)."""
+    import dataclasses
+
+    from scipy.integrate import solve_ivp
+
+    from floquet_blade.rotor.elastic_lag import _law
+
+    base = _term_case()
+    case = dataclasses.replace(
+        base, rotor=dataclasses.replace(base.rotor, lag_damper=damper),
+        aero=dataclasses.replace(base.aero, reversed_flow=False))
+    gs = fb.generalized(case)
+    eq = elastic_lag_equilibrium(case, gs)
+    assert not eq.hover and eq.interpolation_error < 1e-9
+    n, Om, mu = gs.n, case.rotor.omega, case.mu
+    la, am = LagAero(case, gs), AeroModel(case, gs)
+    assert not np.any(am.mass_poly())
+    Ms, Cs, Ks = (np.asarray(x, float) for x in (gs.M, gs.C, gs.K))
+    phi = np.asarray(gs.lag_hinge_angle, float)
+    P = np.outer(phi, phi)
+    law = _law(case)
+    nd = law.states
+    zero = np.zeros((1, n))
+    op = OperatingPoint(eq.inflow, zero, zero)
+
+    def rhs(psi, y):
+        p = np.array([psi])
+        _, Ca, Ka = am.matrices(mu=mu, psi=p)
+        Cl, Kl = la.matrices(p, op, tilt=False)
+        C = Cs + Ca[0] + Cl[0] + law.E * P
+        K = Ks + Ka[0] + Kl[0] + law.D * P
+        Q = la.generalized_loads(p, op)[0]
+        q, dq, a = y[:n], y[n:2 * n], y[2 * n:]
+        f = Q - Om * C @ dq - K @ q - phi * float(np.dot(law.C, a)) if nd else \
+            Q - Om * C @ dq - K @ q
+        da = (law.A @ a + law.B * float(phi @ q)) / Om if nd else np.zeros(0)
+        return np.concatenate([dq, np.linalg.solve(Ms, f) / Om ** 2, da])
+
+    q, dq = eq.state(np.array([0.0]))
+    a0 = np.zeros(nd)
+    if nd:   # the damper states' periodic value: a(2 pi) = a(0) along the periodic q_0
+        T = 2 * np.pi
+
+        def ode_a(psi, a):
+            qq, _ = eq.state(np.array([psi]))
+            return (law.A @ a + law.B * float(phi @ qq[0])) / Om
+        Phi = solve_ivp(lambda t, x: (law.A @ x.reshape(nd, nd)).ravel() / Om, (0, T),
+                        np.eye(nd).ravel(), rtol=1e-12, atol=1e-14).y[:, -1].reshape(nd, nd)
+        part = solve_ivp(ode_a, (0, T), np.zeros(nd), rtol=1e-12, atol=1e-16).y[:, -1]
+        a0 = np.linalg.solve(np.eye(nd) - Phi, part)
+    psi = np.linspace(0.0, 2 * np.pi, 9)
+    scale = np.abs(eq.samples).max()
+    sol = solve_ivp(rhs, (0.0, 2 * np.pi), np.concatenate([q[0], dq[0], a0]), method="DOP853",
+                    rtol=1e-11, atol=1e-13 * scale, t_eval=psi)
+    want, _ = eq.state(psi)
+    assert np.abs(eq.samples.max(axis=0) - eq.samples.min(axis=0)).max() > 1e-3 * scale
+    assert np.abs(sol.y[:n].T - want).max() < 10 * max(eq.interpolation_error, 1e-9) * scale
+
+
+def test_forward_flight_terms_tend_to_the_hover_terms_at_first_order():
+    """The perturbation terms of forward flight (``LagTerms.at``: in-plane aerodynamics
+    about the periodic equilibrium, its Coriolis ``G(q_0)`` and moving-slope terms, the
+    lag damper's ``E phi phi^T``, ``D phi phi^T``) tend to the hover path's constant
+    ``C``, ``K`` (built separately, ``lag_terms`` of the hover case) as ``mu -> 0``, with
+    an error of first order in ``mu`` (a factor of 10 per decade). The terms' case with a
+    viscous lag damper with a parallel spring, reversed flow and cyclic pitch off."""
+    import dataclasses
+
+    from floquet_blade.rotor.elastic_lag import lag_terms
+
+    base = _term_case()
+
+    def at(mu):
+        case = dataclasses.replace(
+            base, rotor=dataclasses.replace(base.rotor, lag_damper=LagDamper(
+                model="viscous", c=3.0e3, k=4.0e4)),
+            aero=dataclasses.replace(base.aero, reversed_flow=False),
+            flight=dataclasses.replace(base.flight, mu=mu, theta_1c=0.0, theta_1s=0.0))
+        t = lag_terms(case, fb.generalized(case))
+        assert (t.C is None) == (mu > 0)
+        return t.at(np.array([0.3, 2.0]))
+
+    C0, K0 = at(0.0)
+    errs = []
+    for mu in (1e-4, 1e-5):
+        C, K = at(mu)
+        errs.append([np.abs(C - C0).max() / np.abs(C0).max(),
+                     np.abs(K - K0).max() / np.abs(K0).max()])
+    errs = np.array(errs)
+    assert np.all(errs[1] < 1e-4)
+    assert np.all((8 < errs[0] / errs[1]) & (errs[0] / errs[1] < 12))
+
+
 def test_the_reversed_flow_boundary_term_against_a_moving_boundary_quadrature():
     """F_x jumps at U_T = 0 (reversed flow: sigma U_P^2); a lag perturbation moves the
     boundary. The generalized in-plane forces integrated by quad_vec on either side of the
