@@ -28,6 +28,7 @@ from floquet_blade.errors import CaseError
 from floquet_blade.rotor.multiblade import to_multiblade
 
 import sympy as sp  # the test extra: the independent derivation
+from lagrange import total_derivative
 
 TWO_PI = 2 * math.pi
 
@@ -65,10 +66,7 @@ def lagrange():
     r1 = Rb * P * e1
 
     def ddt(f):
-        out = f.diff(t)
-        for q0, q1, q2 in zip(Q0, Q1, Q2):
-            out += f.diff(q0) * q1 + f.diff(q1) * q2
-        return out
+        return total_derivative(f, t, Q0, Q1, Q2)
 
     v0, v1 = ddt(r0), ddt(r1)
     T = mb / 2 * v0.dot(v0) + Sb * v0.dot(v1) + Ib / 2 * v1.dot(v1)

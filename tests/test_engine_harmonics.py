@@ -88,15 +88,12 @@ def test_non_uniform_samples_use_the_full_transform():
     np.testing.assert_array_equal(msq_new, msq_full)
 
 
-@pytest.mark.parametrize("n", [6, 30])
-def test_resolution_equals_the_full_transform_of_every_mode(n):
-    """Exponents of a system whose modes rotate through several harmonics, resolved with
-    the shortcut, against the rule applied to every mode's full transform."""
-    import floquet_blade as fb
-
-    rng = np.random.default_rng(n)
+def _rotating(n, seed, w_max):
+    """A vectorized ``A(t)`` of ``n`` states whose modes oscillate at 0.3 .. ``w_max`` per
+    unit time (several harmonics per mode), with harmonics 1 and 2."""
+    rng = np.random.default_rng(seed)
     B = rng.standard_normal((n, n)) / np.sqrt(n) + np.diag(rng.uniform(-1, 0, n))
-    W = np.diag(np.linspace(0.3, 4.7, n // 2))
+    W = np.diag(np.linspace(0.3, w_max, n // 2))
     B[: n // 2, n // 2:] += W
     B[n // 2:, : n // 2] -= W
     C = 0.4 * rng.standard_normal((n, n)) / np.sqrt(n)
@@ -105,7 +102,17 @@ def test_resolution_equals_the_full_transform_of_every_mode(n):
         t = np.atleast_1d(t)
         return B + np.cos(t)[:, None, None] * C + np.sin(2 * t)[:, None, None] * C.T
 
-    res = fb.floquet(fb.PeriodicSystem(A, 2 * np.pi, vectorized=True), rtol=1e-8)
+    return A
+
+
+@pytest.mark.parametrize("n", [6, 30])
+def test_resolution_equals_the_full_transform_of_every_mode(n):
+    """Exponents of a system whose modes rotate through several harmonics, resolved with
+    the shortcut, against the rule applied to every mode's full transform."""
+    import floquet_blade as fb
+
+    res = fb.floquet(fb.PeriodicSystem(_rotating(n, n, 4.7), 2 * np.pi, vectorized=True),
+                     rtol=1e-8)
     modes = exponents._modes_from(res.factors, res.grid, res.eigenvectors,
                                   res.exponents_principal, res.period)
     power = np.nan_to_num(modes.harmonic_power, nan=0.0, posinf=0.0)
@@ -125,19 +132,7 @@ def test_direct_resolution_equals_the_modes_transform(steps, edges):
     rule applied to :meth:`FloquetResult.modes`' full harmonics, mode by mode."""
     import floquet_blade as fb
 
-    n = 8
-    rng = np.random.default_rng(steps)
-    B = rng.standard_normal((n, n)) / np.sqrt(n) + np.diag(rng.uniform(-1, 0, n))
-    W = np.diag(np.linspace(0.3, 3.1, n // 2))
-    B[: n // 2, n // 2:] += W
-    B[n // 2:, : n // 2] -= W
-    C = 0.4 * rng.standard_normal((n, n)) / np.sqrt(n)
-
-    def A(t):
-        t = np.atleast_1d(t)
-        return B + np.cos(t)[:, None, None] * C + np.sin(2 * t)[:, None, None] * C.T
-
-    sys = fb.PeriodicSystem(A, 2 * np.pi, vectorized=True, edges=edges)
+    sys = fb.PeriodicSystem(_rotating(8, steps, 3.1), 2 * np.pi, vectorized=True, edges=edges)
     res = fb.floquet(sys, steps=steps, refine=False, warn=False)
     s, ms = exponents._resolve_direct(res.factors, res.grid, res.eigenvectors,
                                       res.exponents_principal, res.period)

@@ -29,6 +29,7 @@ from floquet_blade.engine import kernels
 from floquet_blade.rotor.hub import rotor_blades
 
 import sympy as sp
+from lagrange import total_derivative
 
 TWO_PI = 2 * math.pi
 
@@ -50,10 +51,7 @@ def lagrange():
     n = sp.Matrix([sp.cos(psi + zeta), sp.sin(psi + zeta)])        # along the blade
 
     def ddt(f):
-        out = f.diff(t)
-        for q0, q1, q2 in zip(Q0, Q1, Q2):
-            out += f.diff(q0) * q1 + f.diff(q1) * q2
-        return out
+        return total_derivative(f, t, Q0, Q1, Q2)
 
     vP, vn = ddt(P), ddt(n)
     T = mb / 2 * vP.dot(vP) + Sb * vP.dot(vn) + Ib / 2 * vn.dot(vn)

@@ -79,6 +79,22 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None,
     X2 = X @ X
     X3 = X2 @ X
     X4 = X2 @ X2
+    Y = _taylor(X, X2, X3, X4, _DEGREE)
+    smax = int(s.max()) if s.size else 0
+    for j in range(smax):
+        idx = np.nonzero(s > j)[0]
+        if idx.size == Y.shape[0]:
+            Y = Y @ Y
+        else:
+            Y[idx] = Y[idx] @ Y[idx]
+    return Y.reshape(shape)
+
+
+def _taylor(X, X2, X3, X4, m: int) -> np.ndarray:
+    """The degree-``m`` Taylor polynomial of ``exp`` (``m`` a multiple of 4) at the stack
+    ``X`` by Paterson-Stockmeyer with the powers ``X^2, X^3, X^4``: ``m / 4 - 1`` more
+    products, ``Y = c_m X^4 + (block m/4 - 1)``, then ``Y <- X^4 Y + (block j)``."""
+    n = X.shape[-1]
     c = _COEF
     tmp = np.empty_like(X)
 
@@ -95,18 +111,11 @@ def expm_batch(X: np.ndarray, scale: np.ndarray | None = None,
         return fused.taylor_block(Z, X, X2, X3, c[4 * j:4 * j + 4])
 
     block = fused_block if fused.enabled(X) else add_block
-    Y = block(c[16] * X4, 3)
-    Y = block(X4 @ Y, 2)
-    Y = block(X4 @ Y, 1)
-    Y = block(X4 @ Y, 0)
-    smax = int(s.max()) if s.size else 0
-    for j in range(smax):
-        idx = np.nonzero(s > j)[0]
-        if idx.size == Y.shape[0]:
-            Y = Y @ Y
-        else:
-            Y[idx] = Y[idx] @ Y[idx]
-    return Y.reshape(shape)
+    b = m // 4
+    Y = block(c[m] * X4, b - 1)
+    for j in range(b - 2, -1, -1):
+        Y = block(X4 @ Y, j)
+    return Y
 
 
 #: ``tol`` is used from this many states on (above the compiled kernels' sizes, so that the
@@ -175,26 +184,7 @@ def _expm_tol(X: np.ndarray, tol: float, n1: np.ndarray) -> np.ndarray:
     if sq:
         f = 2.0 ** sq                                   # powers of two: exact scalings
         X, X2, X3, X4 = X / f, X2 / f ** 2, X3 / f ** 3, X4 / f ** 4
-    c = _COEF
-    tmp = np.empty_like(X)
-
-    def add_block(Y, j):
-        """``Y += c0 I + c1 X + c2 X^2 + c3 X^3`` for block ``j``, in place."""
-        for k, P in ((1, X), (2, X2), (3, X3)):
-            np.multiply(P, c[4 * j + k], out=tmp)
-            Y += tmp
-        Y[..., np.arange(n), np.arange(n)] += c[4 * j]
-        return Y
-
-    def fused_block(Z, j):
-        """:func:`add_block` in one pass (numba; bitwise the same result)."""
-        return fused.taylor_block(Z, X, X2, X3, c[4 * j:4 * j + 4])
-
-    block = fused_block if fused.enabled(X) else add_block
-    b = m // 4
-    Y = block(c[m] * X4, b - 1)
-    for j in range(b - 2, -1, -1):
-        Y = block(X4 @ Y, j)
+    Y = _taylor(X, X2, X3, X4, m)
     for _ in range(s0 + sq):
         Y = Y @ Y
     return Y
