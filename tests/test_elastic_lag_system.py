@@ -344,11 +344,13 @@ def test_hover_equilibrium_balances_the_loads_at_its_own_deflection():
     assert np.abs(Ks @ eq.q0 - Q).max() < 64 * n * np.finfo(float).eps * scale
 
 
-@pytest.mark.parametrize("damper", [
-    LagDamper(model="viscous", c=3.0e3, k=4.0e4),
-    LagDamper(model="elastomeric", k_inf=2.0e4, k=(6.0e4,), c=(2.5e3,)),
-], ids=["viscous", "elastomeric"])
-def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(damper):
+@pytest.mark.parametrize("damper, noncirc", [
+    (LagDamper(model="viscous", c=3.0e3, k=4.0e4), False),
+    (LagDamper(model="elastomeric", k_inf=2.0e4, k=(6.0e4,), c=(2.5e3,)), False),
+    (LagDamper(model="viscous", c=3.0e3, k=4.0e4), True),
+], ids=["viscous", "elastomeric", "viscous-noncirculatory"])
+def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(damper,
+                                                                                noncirc):
     """Forward flight: the collocation (harmonic balance) solution ``q_0(psi)`` of
     ``Omega^2 M q'' + Omega C(psi) q' + K(psi) q + phi C_d a = Q(psi)``,
     ``Omega a' = A_d a + B_d phi . q`` (the blade and its loads linearized at ``q = 0``:
@@ -359,7 +361,8 @@ def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(
     revolution: the trajectory is ``q_0(psi)`` (bound: the collocation's own interpolation
     error, at least 1e-9, times the growth of an initial error over a revolution, a factor
     of 10). The terms' case with a lag damper, reversed flow off (a smooth A: fast
-    convergence of both methods), no non-circulatory loads (no aerodynamic mass)."""
+    convergence of both methods), without and with the non-circulatory loads (the
+    aerodynamic mass ``M_a`` then adds to ``M``)."""
     import dataclasses
 
     from scipy.integrate import solve_ivp
@@ -369,13 +372,14 @@ def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(
     base = _term_case()
     case = dataclasses.replace(
         base, rotor=dataclasses.replace(base.rotor, lag_damper=damper),
-        aero=dataclasses.replace(base.aero, reversed_flow=False))
+        aero=dataclasses.replace(base.aero, reversed_flow=False, noncirculatory=noncirc))
     gs = fb.generalized(case)
     eq = elastic_lag_equilibrium(case, gs)
     assert not eq.hover and eq.interpolation_error < 1e-9
     n, Om, mu = gs.n, case.rotor.omega, case.mu
     la, am = LagAero(case, gs), AeroModel(case, gs)
-    assert not np.any(am.mass_poly())
+    Ma = am.matrices(mu=mu, psi=np.array([0.0]))[0]
+    assert np.any(Ma) == noncirc
     Ms, Cs, Ks = (np.asarray(x, float) for x in (gs.M, gs.C, gs.K))
     phi = np.asarray(gs.lag_hinge_angle, float)
     P = np.outer(phi, phi)
@@ -395,7 +399,7 @@ def test_forward_flight_equilibrium_is_the_periodic_solution_in_the_time_domain(
         f = Q - Om * C @ dq - K @ q - phi * float(np.dot(law.C, a)) if nd else \
             Q - Om * C @ dq - K @ q
         da = (law.A @ a + law.B * float(phi @ q)) / Om if nd else np.zeros(0)
-        return np.concatenate([dq, np.linalg.solve(Ms, f) / Om ** 2, da])
+        return np.concatenate([dq, np.linalg.solve(Ms + Ma, f) / Om ** 2, da])
 
     q, dq = eq.state(np.array([0.0]))
     a0 = np.zeros(nd)
