@@ -303,39 +303,19 @@ def _harmonic_power(Z, t, period, s):
     return js, np.nan_to_num(power, nan=0.0, posinf=0.0), msq
 
 
-@np.errstate(over="ignore", invalid="ignore", under="ignore")
 def _resolve_direct(F, grid, V, s0, period, samples=None):
     """:func:`_resolve` mode by mode (complex factors, and below ``PAIRED_FROM`` states:
     there the FFT of every mode costs less than :func:`_certain_dominant`'s test).
 
-    With uniform samples only the harmonics' power is formed (the state sum of ``|c_j|^2``
-    before the ``-H..H`` harmonics are picked from the transform), not the harmonics
-    themselves (:func:`_harmonics`, which :meth:`FloquetResult.modes` keeps): the same
-    sums up to round-off, so the same dominant harmonic (ties within ``TIE`` are settled
-    by the rule, not by round-off)."""
+    The rule needs each harmonic's power only: :func:`_harmonic_power` of the trajectories
+    (time last), not the harmonics themselves (:func:`_harmonics`, which
+    :meth:`FloquetResult.modes` keeps): the same sums up to round-off, so the same dominant
+    harmonic (ties within ``TIE`` are settled by the rule, not by round-off)."""
     idx = _sample_indices(grid, samples or RESOLVE_SAMPLES)
     t = grid[idx] - grid[0]
-    m = t.size
-    X = np.moveaxis(_trajectory(F, V, idx), -1, -3)          # (..., k, m, n)
-    p = X * np.exp(-s0[..., :, None, None] * t[None, :, None])
-    if _uniform(t, period):
-        H = max(1, (m - 1) // 2)
-        js = np.arange(-H, H + 1)
-        if _fft_friendly(m) and m > DFT_UP_TO:
-            f = np.fft.fft(p, axis=-2)                            # (..., k, m, n)
-            power = np.sum(f.real ** 2 + f.imag ** 2, axis=-1)[..., js % m] / (m * m)
-        else:
-            c = np.ascontiguousarray(np.swapaxes(p, -1, -2)) @ _dft(m)   # (..., k, n, 2H+1)
-            power = np.sum(c.real ** 2 + c.imag ** 2, axis=-2)
-    else:
-        modes = _harmonics(X, t, period, s0)
-        js, power = modes.harmonic_numbers, modes.harmonic_power
-    power = np.nan_to_num(power, nan=0.0, posinf=0.0)
-    j = _dominant(js, power)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        ms = np.mean(p.real ** 2 + p.imag ** 2, axis=-2)
-        ms = np.nan_to_num(ms / np.sum(ms, axis=-1, keepdims=True), nan=0.0)
-    return s0 + 2j * np.pi * j / period, ms
+    Z = np.moveaxis(_trajectory(F, V, idx), (-3, -1), (-1, -3))      # (..., k, n, m)
+    js, power, ms = _harmonic_power(Z, t, period, s0)
+    return s0 + 2j * np.pi * _dominant(js, power) / period, ms
 
 
 def _uniform(t: np.ndarray, period: float) -> bool:

@@ -411,7 +411,7 @@ def floquet(
         sampler, T, system.n, 1, method, steps, rtol, max_steps, refine, all_edges, t0,
         getattr(system, "harmonics", None), expm_share=EXPM_SHARE)
     nfev += k
-    # trace integral, independent of the method's own nodes: from the first guess's 64
+    # trace integral, independent of the method's own nodes: from the first guess's even
     # samples when A has no kink inside the period (as floquet_batch), else Gauss-Legendre
     trace_int = math.nan
     if steps is None and len(all_edges) == 1:
