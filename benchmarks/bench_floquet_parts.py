@@ -27,8 +27,11 @@ operation counts and this machine's own timings in the same run:
   (Blanes, Casas & Ros 2000), 4 for the cheapest exponential the engine allows (Taylor
   degree 8 by Paterson-Stockmeyer, no squaring), 1 for the ordered product -- for every
   step of every run, plus 1 a step of the result for the modes' trajectories; each at the
-  measured time of one ``numpy.matmul`` of ``n x n`` (best of 200);
-* one ``numpy.linalg.eig`` of [Q] (the multipliers need at least that);
+  measured time of one product of ``n x n`` (:func:`gemm_time`, batched where that is
+  cheaper). Generous: at ``rtol 1e-8`` the 80-state damped class's exponentials need
+  degree 12 (5 products), and a trajectory step multiplies real factors by complex modes;
+* one ``numpy.linalg.eigvals`` of [Q] (the multipliers need at least that; the call also
+  needs the eigenvectors);
 * sampling ``A`` (the user's function) at the instants the call used (the cheaper of one
   call for all of them and calls of the engine's block size).
 
@@ -65,16 +68,21 @@ from floquet_blade.engine import exponents, methods, spectra, steps  # noqa: E40
 FLOOR_STEP_PRODUCTS = 6 + 4 + 1
 
 
-def gemm_time(n: int, repeat: int = 200) -> float:
-    """Best time of one ``numpy.matmul`` of two ``n x n`` float64 matrices."""
+def gemm_time(n: int, repeat: int = 200, stack: int = 64) -> float:
+    """Time of one ``n x n`` float64 matrix product: the best of ``repeat`` runs of one
+    ``numpy.matmul`` and of a batched one over ``stack`` pairs (per product), whichever
+    is less (for small ``n`` the call itself costs more than the arithmetic, which the
+    batched call and the compiled kernels avoid)."""
     rng = np.random.default_rng(0)
-    a, b, c = rng.standard_normal((n, n)), rng.standard_normal((n, n)), np.empty((n, n))
-    np.matmul(a, b, out=c)
+    a, b = rng.standard_normal((stack, n, n)), rng.standard_normal((stack, n, n))
+    c = np.empty_like(a)
     best = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        np.matmul(a, b, out=c)
-        best = min(best, time.perf_counter() - t)
+    for x, y, z, k in ((a[0], b[0], c[0], 1), (a, b, c, stack)):
+        np.matmul(x, y, out=z)
+        for _ in range(repeat):
+            t = time.perf_counter()
+            np.matmul(x, y, out=z)
+            best = min(best, (time.perf_counter() - t) / k)
     return best
 
 
@@ -114,7 +122,7 @@ def parts(sysn, rtol: float, repeat: int) -> dict:
     with np.errstate(divide="ignore"):
         s0 = np.log(lam.astype(complex)) / T
     t_exp = best_time(lambda: exponents._resolve(F, grid, V, s0, T), repeat)[0]
-    t_eig = best_time(lambda: np.linalg.eig(Q), repeat)[0]
+    t_eig = best_time(lambda: np.linalg.eigvals(Q), repeat)[0]
     nodes = np.concatenate([tp, methods._nodes(grid, methods._GL3),
                             methods._nodes(np.linspace(0.0, T, others + 1), methods._GL3)
                             if others > 0 else np.empty(0)])
@@ -162,7 +170,7 @@ def main(argv=None) -> int:
             for name, t in out["parts"].items():
                 print(f"  {name:<20} {t * 1e3:8.2f}")
             print(f"  floor: {products} products x {tg * 1e6:.2f} us = {products * tg * 1e3:.2f}"
-                  f", eig {out['eig'] * 1e3:.2f}, sampling A at {out['samples']} instants "
+                  f", eigvals {out['eig'] * 1e3:.2f}, sampling A at {out['samples']} instants "
                   f"{out['sample'] * 1e3:.2f}: {least * 1e3:.2f} "
                   f"({tb / least:.2f}x the baseline at best)")
             verdict = ("the floor exceeds the budget: 3x is out of this method's reach here"
