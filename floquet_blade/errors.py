@@ -21,7 +21,8 @@ class InputError(FloquetBladeError, ValueError):
     field : str
         Name of the argument or option (``"period"``, ``"steps"``, ...).
     value : object
-        The value received.
+        The value received (None when the field is missing or its name is unknown: the
+        message then names the field alone).
     allowed : str
         What would have been accepted.
     """
@@ -30,7 +31,9 @@ class InputError(FloquetBladeError, ValueError):
         self.field = field
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{field} = {value!r} is invalid: {allowed}")
+        # (None: the field is missing, or its name itself is what is wrong)
+        shown = f"{field}" if value is None else f"{field} = {value!r}"
+        super().__init__(f"{shown} is invalid: {allowed}")
 
 
 class CaseError(InputError):

@@ -58,6 +58,19 @@ def test_map_command_refuses_an_unknown_method_with_exit_2(tmp_path, capsys):
     assert not list(out.glob("*.nc"))
 
 
+@pytest.mark.parametrize("axis, said", [
+    ("foo=0:1:3", "foo is invalid: not a case parameter"),
+    ("blade.foo=0:1:3", "blade.foo is invalid: unknown key 'foo' in [blade]"),
+])
+def test_map_command_refuses_an_unknown_axis_before_any_work(tmp_path, capsys, axis, said):
+    out = tmp_path / "m"
+    code = cli.main(["map", "uniform", "--axis", axis, "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    # named without a value it does not have ("foo = None"), and before the plan is printed
+    assert code == 2 and said in err and "None" not in err and "points on" not in err
+    assert not out.exists() or not list(out.glob("*.nc"))
+
+
 def test_analyze_refuses_mu_as_text_or_bool():
     case = fb.load_case("uniform")
     for bad in ("0.3", True):

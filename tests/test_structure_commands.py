@@ -95,7 +95,7 @@ def test_a_structural_case_needs_no_aero_table(tmp_path, capsys):
     back = fb.load_case(fb.save_case(case, tmp_path / "again.toml"))
     assert dataclasses.replace(back, source=None) == dataclasses.replace(case, source=None)
     assert main(["modes", str(p), "--no-plot"]) == 0 and "B1" in capsys.readouterr().out
-    with pytest.raises(CaseError, match=r"^aero = None .*no \[aero\] table"):
+    with pytest.raises(CaseError, match=r"^aero is invalid: .*no \[aero\] table"):
         fb.analyze(case)
     with pytest.raises(CaseError, match=r"no \[aero\] table; changing kappa"):
         case.with_(kappa=0.4)

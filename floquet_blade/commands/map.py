@@ -205,6 +205,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
                 raise InputError(option, spec, "NAME=SPEC, e.g. --axis blade.GJ=8e4:1.2e5:5")
             if name in axes:
                 raise InputError(option, spec, f"{name} is already an axis; give each axis once")
+            type(case).owner(name)  # an unknown parameter is refused before any work
             axes[name] = _parse_axis(name, spec, option)
     for k, v in (("--batch-size", args.batch_size), ("--processes", args.processes),
                  ("--threads", args.threads),
