@@ -118,6 +118,15 @@ def _power_bound(sub: np.ndarray, balance) -> np.ndarray:
             X = X @ X
         return norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
 
+def _rfft_abs(x: np.ndarray, axis: int) -> np.ndarray:
+    """``|rfft(x)|`` along ``axis``; for a complex ``x`` the larger of its real and
+    imaginary parts' (harmonic ``k`` of either is harmonic ``+-k`` of ``x``)."""
+    if np.iscomplexobj(x):
+        return np.maximum(np.abs(np.fft.rfft(x.real, axis=axis)),
+                          np.abs(np.fft.rfft(x.imag, axis=axis)))
+    return np.abs(np.fft.rfft(x, axis=axis))
+
+
 def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float,
                    balance: np.ndarray | None = None, harmonics: int | None = None) -> int:
     """A first step count from the spectral radius and harmonic content of sampled A.
@@ -136,7 +145,7 @@ def _initial_steps(sample: np.ndarray, period: float, meth: _Method, rtol: float
         K = int(harmonics)
     else:
         m = sample.shape[-3]
-        spec = np.abs(np.fft.rfft(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2))
+        spec = _rfft_abs(sample.reshape(sample.shape[:-3] + (m, -1)), axis=-2)
         spec = spec.reshape(-1, spec.shape[-2], spec.shape[-1]).max(axis=(0, 2))
         sig = np.nonzero(spec > 1e-8 * max(spec.max(), 1e-300))[0]
         K = int(sig.max()) if sig.size else 0
@@ -238,7 +247,7 @@ def _initial_steps_each(probe: np.ndarray, period: float, meth: _Method, rtol: f
         owner = rows // flat.shape[-1]
         # the varying entries' series, gathered in one copy (rows, m), C-contiguous
         series = flat[owner, :, rows % flat.shape[-1]]
-        mag = np.abs(np.fft.rfft(series, axis=-1))                           # (rows, H)
+        mag = _rfft_abs(series, axis=-1)                                     # (rows, H)
         starts = np.r_[0, np.nonzero(np.diff(owner))[0] + 1]
         spec[owner[starts]] = np.maximum(spec[owner[starts]],
                                          np.maximum.reduceat(mag, starts, axis=0))
