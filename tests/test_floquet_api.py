@@ -50,6 +50,13 @@ def test_callable_and_system_forms_agree():
         (lambda: fb.PeriodicSystem(3.0, 1.0), "A"),
         (lambda: fb.floquet_batch(lambda t: np.zeros((2, t.size, 3, 3)), 1.0, n=2), "A_batch"),
         (lambda: fb.floquet_batch(lambda t: np.zeros((2, t.size, 2, 2)), 0.0, n=2), "period"),
+        (lambda: fb.floquet(lambda t: np.eye(2), "1"), "period"),   # text is not a number
+        (lambda: fb.floquet(lambda t: np.eye(2), True), "period"),
+        # a t0 of nan made every sample nan: reported as an overflow of [Q] before
+        (lambda: fb.floquet(lambda t: np.eye(2), 1.0, t0=np.nan), "t0"),
+        (lambda: fb.floquet(lambda t: np.eye(2), 1.0, t0="0"), "t0"),
+        (lambda: fb.floquet_batch(lambda t: np.zeros((2, t.size, 2, 2)), 1.0, n=2, t0=np.inf),
+         "t0"),
     ],
 )
 def test_bad_input_names_the_field(call, field):

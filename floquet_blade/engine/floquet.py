@@ -41,7 +41,8 @@ from ..errors import AccuracyWarning, InputError
 from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
 from .heap import keep_heap
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
-from .periodic import PeriodicSystem, _gauss, as_system, check_harmonics, check_period, step_grid
+from .periodic import (PeriodicSystem, _gauss, as_system, check_harmonics, check_period,
+                       check_t0, step_grid)
 from .spectra import _magnitude_key, _spectra, _spectrum, slycot_available
 from .steps import (DEFAULT_RTOL, EXPM_SHARE, MAX_STEPS, _check_steps, _integrate,
                     _integrate_each, _probe_trace)
@@ -379,8 +380,7 @@ def floquet(
     t_start = time.perf_counter()
     _check_options(method, options)
     system = as_system(A, period)
-    steps = _check_steps(steps, n=system.n)
-    T = system.period
+    steps, T, t0 = _check_steps(steps, n=system.n), system.period, check_t0(t0)
     # the seam t = 0 (mod T) of a user's A(t) is always a step edge: it costs nothing when
     # t0 = 0 and keeps a jump there (piecewise definitions) off the inside of a step
     all_edges = (0.0,) + tuple(system.edges) + tuple(system._clean_edges(edges))
@@ -494,7 +494,7 @@ def floquet_batch(
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise InputError("n", n, "a positive integer (the state count)")
     steps = _check_steps(steps, n=int(n))
-    T = check_period(period)
+    T, t0 = check_period(period), check_t0(t0)
     rtol = _check_rtol(options.get("rtol", DEFAULT_RTOL))
     max_steps = _check_steps(options.get("max_steps", MAX_STEPS), "max_steps")
     refine = bool(options.get("refine", True))

@@ -227,6 +227,8 @@ class PeriodicSystem:
 
 def check_period(period) -> float:
     """``period`` as a float, or :class:`InputError` unless it is positive and finite."""
+    if isinstance(period, (str, bytes, bool)):
+        raise InputError("period", period, "a positive finite number")
     try:
         T = float(period)
     except (TypeError, ValueError):
@@ -234,6 +236,17 @@ def check_period(period) -> float:
     if not (math.isfinite(T) and T > 0):
         raise InputError("period", period, "a positive finite number")
     return T
+
+
+def check_t0(t0) -> float:
+    """``t0`` as a float, or :class:`InputError` unless it is a finite real number."""
+    try:
+        x = None if isinstance(t0, (str, bytes, bool)) else float(t0)
+    except (TypeError, ValueError):
+        x = None
+    if x is None or not math.isfinite(x):
+        raise InputError("t0", t0, "a finite real number (the start of the period)")
+    return x
 
 
 def step_grid(period: float, steps: int, edges: Sequence[float] = (), t0: float = 0.0) -> np.ndarray:
