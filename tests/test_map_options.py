@@ -78,6 +78,10 @@ def test_analyze_refuses_mu_as_text_or_bool():
             fb.analyze(case, mu=bad)
     with pytest.raises(InputError, match="kappa"):
         fb.analyze(case, kappa="0.5")
+    # the same for the system itself (it converted "0.5" before)
+    for kw in (dict(kappa="0.5"), dict(mu="0.3"), dict(mu=True)):
+        with pytest.raises(InputError, match=next(iter(kw))):
+            fb.build_system(case, **kw)
 
 
 def test_an_axis_of_a_billion_points_is_refused_at_once():

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..case.data import Case
 from ..case.structural import no_aero
-from ..errors import CaseError
+from ..errors import CaseError, InputError
 
 __all__ = ["resolve_case", "lifting_span", "reversed_flow_edges", "flap_inertia",
            "lock_number"]
@@ -36,6 +36,8 @@ def resolve_case(case: Case, mu: float | None = None, kappa: float | None = None
     CaseError
         ``flight.mu < 0``, a ``kappa`` that puts a centre off the chord, an ``x_ea`` off the
         chord, a non-case object.
+    InputError
+        ``mu``, ``kappa`` or ``x_ea`` given as text or a bool rather than a number.
 
     Examples
     --------
@@ -54,6 +56,10 @@ def resolve_case(case: Case, mu: float | None = None, kappa: float | None = None
     if not isinstance(case, Case):
         raise CaseError("case", type(case).__name__, "a floquet_blade Case (fb.load_case(path))")
     no_aero(case)                            # a structural case cannot be analysed
+    for name, v in (("mu", mu), ("kappa", kappa), ("x_ea", x_ea)):  # not "0.3" nor True
+        if v is not None and (isinstance(v, (bool, np.bool_))
+                              or not isinstance(v, (int, float, np.integer, np.floating))):
+            raise InputError(name, v, "a real number (or None: the case's value)")
     changes: dict[str, Any] = {}
     if mu is not None:
         changes["mu"] = mu
@@ -140,6 +146,11 @@ def flap_inertia(case: Case, points: int = 64) -> float:
 def lock_number(case: Case) -> float:
     """Lock number ``gamma = rho a c R^4 / I_b`` (chord taken at ``0.75 R``).
 
+    ``I_b`` is the flap inertia about the hinge: the case's ``blade.I_b`` for a rigid blade
+    (``model.blade = "rigid"``), else the integral of the mass distribution
+    (:func:`flap_inertia`). A case without an ``[aero]`` table or a chord has none
+    (:class:`CaseError` naming what is missing).
+
     Examples
     --------
     >>> from floquet_blade.case.data import Case, Rotor, BladeProperties, Aero
@@ -149,9 +160,14 @@ def lock_number(case: Case) -> float:
     >>> round(lock_number(case), 4)         # 3 rho a c R / m for a uniform blade on the axis
     8.1131
     """
+    aero = no_aero(case, "aero.rho")
     R = case.rotor.radius
+    if case.blade.chord is None:
+        raise CaseError("blade.chord", None, "missing: the Lock number needs the chord")
     c = float(case.blade.at("chord", 0.75 * R))
-    return case.aero.rho * case.aero.lift_slope * c * R ** 4 / flap_inertia(case)
+    rigid = getattr(case.model, "blade", "elastic") == "rigid"
+    I_b = case.rigid_blade()[2] if rigid else flap_inertia(case)
+    return aero.rho * aero.lift_slope * c * R ** 4 / I_b
 
 
 def _stations(case: Case, a: float, b: float) -> np.ndarray:

@@ -96,8 +96,18 @@ def section_loads(theta, U_T, U_P, c_d0_over_a=0.0, factor=1.0, *,
     (0.01875, 0.002232)
     """
     d = _drag_ratio(c_d0_over_a)
-    th, ut, up = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (theta, U_T, U_P)))
-    f = np.asarray(factor, dtype=float)
+    arrays = {}
+    for name, v in (("theta", theta), ("U_T", U_T), ("U_P", U_P), ("factor", factor)):
+        try:
+            arrays[name] = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(name, v, "a real number or array") from None
+    try:
+        th, ut, up, f = np.broadcast_arrays(*arrays.values())
+    except ValueError:
+        shapes = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
+        raise InputError("theta, U_T, U_P", shapes, "arrays of shapes that broadcast "
+                         "together (numpy's rules)") from None
     Fz, Fx = loads_unchecked(th, ut, up, d, reversed_flow)
     return f * Fz, f * Fx
 

@@ -246,10 +246,6 @@ def analyze(case: Case, mu: float | None = None, kappa: float | None = None, *,
     if isinstance(frozen_points, bool) or not isinstance(frozen_points, (int, np.integer)) \
             or frozen_points < 2:
         raise InputError("frozen_points", frozen_points, "an integer >= 2")
-    for name, v in (("mu", mu), ("kappa", kappa)):  # not "0.3" nor True
-        if v is not None and (isinstance(v, (bool, np.bool_))
-                              or not isinstance(v, (int, float, np.integer, np.floating))):
-            raise InputError(name, v, "a real number (or None: the case's value)")
     from ..engine.floquet import floquet
 
     case = resolve_case(case, mu=mu, kappa=kappa)

@@ -117,9 +117,8 @@ def flap_lag_from_case(case: Case, nu_zeta: float | None = None, coupling: float
                             "spring and no static damper stiffness): give the lag frequency "
                             "nu_zeta (per rev)")
         nu_zeta = math.sqrt(max(nu2, 0.0))
+    gamma = lock_number(case)                   # I_b of the rigid blade, or of its mass
     c75 = float(case.blade.at("chord", 0.75 * R))
-    gamma = (case.aero.rho * case.aero.lift_slope * c75 * R ** 4 / I_b if rigid
-             else lock_number(case))
     blade = FlapLagBlade(
         gamma=gamma, nu_beta=nu_beta, nu_zeta=float(nu_zeta), coupling=coupling,
         flap_damping=ro.flap_damper / (I_b * Om), lift_slope=case.aero.lift_slope,

@@ -170,7 +170,10 @@ def frozen_azimuth(case: Case, mu: float | None = None, kappa: float | None = No
     structure = _structure(case, structure)
     if psi is None:
         psi = np.linspace(0.0, TWO_PI, 145)
-    psi = np.atleast_1d(np.asarray(psi, dtype=float))
+    try:
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError("psi", psi, "a 1-D array of finite azimuths (rad)") from None
     if psi.ndim != 1 or not np.all(np.isfinite(psi)):
         raise InputError("psi", psi, "a 1-D array of finite azimuths (rad)")
     asm = _Assembler([case], structure)

@@ -433,7 +433,11 @@ def fan_plot(case: Case, omegas=None, n_bending: int | None = None,
     if omegas is None and not case.rotor.omega > 0:
         raise InputError("omegas", None, "the rotor speeds (rad/s) to plot: the case's "
                          "rotor.omega is 0, so the default 0 to 1.5 omega is empty")
-    om = case.rotor.omega * np.linspace(0, 1.5, 16) if omegas is None else np.asarray(omegas, float)
+    try:
+        om = (case.rotor.omega * np.linspace(0, 1.5, 16) if omegas is None
+              else np.asarray(omegas, float))
+    except (TypeError, ValueError):
+        om = np.empty((0, 0))                                    # refused just below
     if om.ndim != 1 or om.size == 0 or np.any(~np.isfinite(om)) or np.any(om < 0):
         raise InputError("omegas", omegas, "a 1-D array of rotor speeds >= 0 (rad/s)")
     freqs, kinds = [], []
