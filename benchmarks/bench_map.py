@@ -110,6 +110,12 @@ def main(argv=None) -> int:
     print(f"\nin-process map, 1 thread:   {t_map:8.2f} s  ({1e3 * per_pt:.2f} ms/point; "
           f"{int(m.stable.sum())} stable, {int(m.failed.sum())} failed, "
           f"{int((m.status == 'inaccurate').sum())} flagged inaccurate)")
+    from floquet_blade.maps.sweep import estimate
+
+    guess = estimate(m.spectral_radius.size, 2 * (case.model.bending_modes
+                                                  + case.model.torsion_modes))["seconds"]
+    print(f"  (the map command's estimate on one core: {guess:.2f} s, measured "
+          f"{t_map / guess:.2f} of it)")
 
     # baseline: per-point scipy solve_ivp loop on a sample spread over the grid
     rng = np.random.default_rng(0)

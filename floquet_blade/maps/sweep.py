@@ -329,13 +329,17 @@ def _DRY_RUN(t):
 #: MapResult arrays: 7 numbers, 3 strings, the multipliers), per multiplier and fixed
 BYTES_PER_MULTIPLIER = 2 * 16
 BYTES_PER_POINT = 2 * (7 * 8 + 3 * 8) + 64
-#: seconds per point of a blade map of up to 10 states on one core of the 2-core test
-#: machine: 3 ms in the 101 x 101 CH-34 benchmark (29 s for 10201 points), 5 ms on the
-#: command's 325-point default grid (1.75 s, more reversed-flow points per point); the
-#: larger is used, scaled by (states / 10)^3 above 10 states (products of n x n matrices)
-SECONDS_PER_POINT = 5e-3
-#: start-up of a map (worker processes, compiled kernels loaded from their cache)
-SECONDS_TO_START = 1.0
+#: seconds per point of a 10-state blade map on one core of the 2-core test machine
+#: (2026-12-24, one thread): 1.46 ms in the 101 x 101 CH-34 benchmark with 3 + 2 modes
+#: (14.9 s), 1.75 ms on a 31 x 31 grid; scaled by (states / 10)^3 (products of n x n
+#: matrices: 7.5 ms measured at 16 states), and never below half of it (per-point work
+#: that does not scale: 0.6-1.0 ms at 4 states, the command's default grid the larger, more
+#: of its points in reversed flow). ``benchmarks/bench_map.py`` prints the estimate beside
+#: the measured time.
+SECONDS_PER_POINT = 1.75e-3
+#: start-up of a map (worker processes, compiled kernels loaded from their cache: 0.2-0.4 s
+#: for 2 local processes)
+SECONDS_TO_START = 0.3
 
 
 def estimate(total: int, nmax: int, workers: int = 1) -> dict[str, float]:
@@ -344,7 +348,7 @@ def estimate(total: int, nmax: int, workers: int = 1) -> dict[str, float]:
     The time is an order of magnitude, not a promise: per-point cost depends on how many
     points have reversed flow (more steps) and on how loaded the machine is."""
     bytes_ = total * (BYTES_PER_POINT + BYTES_PER_MULTIPLIER * max(nmax, 1))
-    seconds = (SECONDS_TO_START + total * SECONDS_PER_POINT * max(1.0, nmax / 10.0) ** 3
+    seconds = (SECONDS_TO_START + total * SECONDS_PER_POINT * max(0.5, (nmax / 10.0) ** 3)
                / max(workers, 1))
     return {"bytes": float(bytes_), "seconds": float(seconds)}
 
