@@ -24,8 +24,9 @@ def register(subparsers) -> argparse.ArgumentParser:
         description="Fixed-frame modes (multiblade coordinates; Floquet when the rotor is "
                     "not isotropic) of CASE at each rotor speed, and the unstable ranges.")
     p.add_argument("case", metavar="CASE", help="case file (.toml) or the name of a bundled case")
-    p.add_argument("--omega", default="5:60:56", metavar="SPEC",
-                   help="rotor speeds (rad/s): start:stop:count or a list (default %(default)s)")
+    p.add_argument("--omega", default=None, metavar="SPEC",
+                   help="rotor speeds (rad/s): start:stop:count or a list (default: 0.25 to "
+                        "3 times the case's rotor.omega, 56 speeds)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="change a case parameter first, e.g. blades.4.lag_damper.c=0")
     add_plot_options(p)
@@ -51,6 +52,10 @@ def run(args: argparse.Namespace) -> int:
             changes[k.strip()] = v.strip()
     if changes:
         case = case.with_(**changes)
+    if args.omega is None:  # the map command's default rotor speeds (relative to the case)
+        from .map import rotor_default_grid
+
+        args.omega = rotor_default_grid(case)["omega"]
     omega = parse_grid(args.omega, "--omega")
     diagram = coleman(case, omega)
     print(diagram.table())

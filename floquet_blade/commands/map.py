@@ -29,8 +29,25 @@ from ..maps.grid import MAP_RTOL
 
 #: the grid used when no axis is given: coarse enough for well under a minute on 2 cores
 DEFAULT_GRID = {"mu": "0:1.2:25", "kappa": "0.4:0.7:13"}
-#: the default grid of a rotor on its hub (ground resonance): rotor speed x lag damper
-ROTOR_DEFAULT_GRID = {"omega": "5:60:56", "lag_damper.c": "0:8000:9"}
+#: the default grid of a rotor on its hub (ground resonance), relative to the case: the
+#: rotor speed from a quarter to three times rotor.omega, the lag dampers' c from 0 to
+#: twice the case's (no damper axis when the case has no viscous or hydraulic damper);
+#: for Hammond's rotor (21 rad/s, c = 4067.5) about 5:63:56 and 0:8135:9
+ROTOR_DEFAULT_GRID = {"omega": (0.25, 3.0, 56), "lag_damper.c": (0.0, 2.0, 9)}
+ROTOR_DEFAULT_TEXT = ("omega 0.25 to 3 times rotor.omega (56 values), lag_damper.c 0 to "
+                      "twice the case's (9 values)")
+
+
+def rotor_default_grid(case) -> dict[str, str]:
+    """The default grid SPECs of a rotor case (:data:`ROTOR_DEFAULT_GRID`)."""
+    om = case.rotor.omega
+    a, b, n = ROTOR_DEFAULT_GRID["omega"]
+    grid_ = {"omega": f"{a * om:.6g}:{b * om:.6g}:{n}"}
+    d = case.rotor.lag_damper
+    if d is not None and d.model in ("viscous", "hydraulic") and d.c and d.c > 0:
+        a, b, n = ROTOR_DEFAULT_GRID["lag_damper.c"]
+        grid_["lag_damper.c"] = f"{a * d.c:.6g}:{b * d.c:.6g}:{n}"
+    return grid_
 #: the default grid of an isolated rigid flap-lag blade: advance ratio x lag damper
 FLAP_LAG_DEFAULT_GRID = {"mu": "0:0.4:5", "rotor.lag_damper.c": "1000:5000:3"}
 #: axes with an option of their own (any other case parameter: --axis NAME=SPEC)
@@ -66,7 +83,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                     + " (kappa sets the aerodynamic centres about the elastic axis: "
                       "x_ac = x_ea + 0.5 - kappa, x_cp_rev = x_ea + kappa; for a rotor on its "
                       "hub, [model] blade = 'rigid' with a [hub]: "
-                    + ", ".join(f"{k} {v}" for k, v in ROTOR_DEFAULT_GRID.items())
+                    + ROTOR_DEFAULT_TEXT
                     + "; for an isolated rigid flap-lag blade: "
                     + ", ".join(f"{k} {v}" for k, v in FLAP_LAG_DEFAULT_GRID.items()) + ").",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -191,7 +208,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
         # x_ea(r), so it is swept too)
         default = [(k, v, f"--{k}") for k, v in DEFAULT_GRID.items()]
         if case.hub is not None:  # a rotor on its hub (rigid or elastic blades)
-            default = [(k, v, f"--{k}") for k, v in ROTOR_DEFAULT_GRID.items()]
+            default = [(k, v, f"--{k}") for k, v in rotor_default_grid(case).items()]
         elif case.model.blade == "rigid":  # the isolated rigid flap-lag blade
             grid_ = dict(FLAP_LAG_DEFAULT_GRID)
             d = case.rotor.lag_damper
@@ -233,8 +250,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
     total = int(np.prod([len(v) for v in axes.values()]))
     from ..case.plausibility import _duration
 
-    est = sweep.estimate(total, 2 * (case.model.bending_modes + case.model.torsion_modes),
-                         workers or executors.usable_cpus())
+    est = sweep.estimate_map(case, axes, workers or executors.usable_cpus())
     print(f"floquet-blade map: {case.name}: {shape} = {total} points on {where} (estimate: "
           f"{_duration(est['seconds'])}, {est['bytes'] / 2 ** 20:.3g} MiB)", file=sys.stderr)
     t0 = time.perf_counter()

@@ -337,26 +337,60 @@ BYTES_PER_POINT = 2 * (7 * 8 + 3 * 8) + 64
 #: of its points in reversed flow). ``benchmarks/bench_map.py`` prints the estimate beside
 #: the measured time.
 SECONDS_PER_POINT = 1.75e-3
+#: the other kinds of map (:func:`map_kind`): seconds a point on one core at the reference
+#: state count, measured the same day on the bundled cases: the rotor on its hub with rigid
+#: blades (Hammond, 12 states, 451 points: 0.17 ms), with elastic blades (20 states:
+#: 3.7 ms), the isolated rigid flap-lag blade (trimmed at every point: 61-74 ms), the
+#: elastic blade in flap, lag and torsion (its periodic equilibrium at every point: 0.40 s),
+#: the rotor in air resonance (blades trimmed and their loads assembled at every sample of
+#: ``A``: 0.52 s on the command's default grid, 20 states: 132 s on 2 processes)
+SECONDS_PER_POINT_OF = {"blade": (SECONDS_PER_POINT, 10), "rotor": (0.17e-3, 12),
+                        "elastic rotor": (3.7e-3, 20), "flap-lag": (70e-3, 6),
+                        "elastic lag": (0.40, 10), "air resonance": (0.52, 20)}
 #: start-up of a map (worker processes, compiled kernels loaded from their cache: 0.2-0.4 s
 #: for 2 local processes)
 SECONDS_TO_START = 0.3
 
 
-def estimate(total: int, nmax: int, workers: int = 1) -> dict[str, float]:
+def map_kind(spec: _Spec) -> str:
+    """The kind of map ``spec`` is, a key of :data:`SECONDS_PER_POINT_OF`."""
+    if spec.is_rotor:
+        if getattr(spec.target.model, "air_resonance", False):
+            return "air resonance"
+        return "elastic rotor" if spec.target.model.blade == "elastic" else "rotor"
+    if spec.is_flap_lag:
+        return "flap-lag"
+    if spec.is_case and spec.target.model.blade == "elastic" and spec.target.model.lag_modes:
+        return "elastic lag"
+    return "blade"
+
+
+def estimate(total: int, nmax: int, workers: int = 1, kind: str = "blade") -> dict[str, float]:
     """Memory (bytes) and time (s, on ``workers`` cores) a map of ``total`` points needs.
 
-    The time is an order of magnitude, not a promise: per-point cost depends on how many
-    points have reversed flow (more steps) and on how loaded the machine is."""
+    ``kind``: a key of :data:`SECONDS_PER_POINT_OF` (:func:`map_kind`). The time is an order
+    of magnitude, not a promise: per-point cost depends on how many points have reversed
+    flow or stiff dampers (more steps) and on how loaded the machine is."""
+    per_point, n_ref = SECONDS_PER_POINT_OF[kind]
     bytes_ = total * (BYTES_PER_POINT + BYTES_PER_MULTIPLIER * max(nmax, 1))
-    seconds = (SECONDS_TO_START + total * SECONDS_PER_POINT * max(0.5, (nmax / 10.0) ** 3)
+    seconds = (SECONDS_TO_START + total * per_point * max(0.5, (nmax / n_ref) ** 3)
                / max(workers, 1))
     return {"bytes": float(bytes_), "seconds": float(seconds)}
+
+
+def estimate_map(target, axes: dict, workers: int = 1) -> dict[str, float]:
+    """:func:`estimate` of a map of ``target`` (a case) over ``axes`` (name -> values), with
+    the state count and kind the map will have (what ``floquet-blade map`` prints)."""
+    spec = _Spec(target, tuple(axes), tuple(np.asarray(v) for v in axes.values()), None,
+                 None, 36)
+    total = int(np.prod([len(v) for v in axes.values()]))
+    return estimate(total, _guess_n(spec), workers, map_kind(spec))
 
 
 def _check_memory(spec: _Spec, total: int, nmax: int) -> None:
     from ..case.plausibility import _available_memory, _duration
 
-    est = estimate(total, nmax)
+    est = estimate(total, nmax, kind=map_kind(spec))
     if est["bytes"] < 2 ** 28:
         return
     avail = _available_memory()

@@ -134,7 +134,14 @@ def _blades(case: Case) -> list[_Blade]:
 
 
 def _cross(a, b):
-    return np.cross(a, b, axis=-1)
+    """``a x b`` along the last axis (length 3), broadcast: the operations of
+    ``numpy.cross`` (the same bits) without its per-call axis handling, which was most of
+    the time of an air-resonance system's ``A(psi)`` (2740 calls a Floquet analysis)."""
+    a, b = np.asarray(a), np.asarray(b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack(np.broadcast_arrays(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2,
+                                        a0 * b1 - a1 * b0), axis=-1)
 
 
 def _dot(a, b):
