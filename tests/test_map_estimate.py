@@ -57,6 +57,12 @@ def test_each_bundled_case_has_its_kind_of_estimate(name, kind):
     assert sweep.map_kind(spec) == kind
 
 
+def test_the_state_count_of_an_elastic_lag_blade_counts_its_lag_modes():
+    case = fb.load_case("ch34_lag")
+    spec = _Spec(case, ("mu",), (np.array([0.2]),), None, None, 36)
+    assert sweep._guess_n(spec) == fb.build_system(case.with_(mu=0.2)).n == 8
+
+
 def test_the_estimate_scales_with_points_workers_and_states():
     per, n_ref = sweep.SECONDS_PER_POINT_OF["rotor"]
     start = sweep.SECONDS_TO_START

@@ -341,12 +341,13 @@ SECONDS_PER_POINT = 1.75e-3
 #: state count, measured the same day on the bundled cases: the rotor on its hub with rigid
 #: blades (Hammond, 12 states, 451 points: 0.17 ms), with elastic blades (20 states:
 #: 3.7 ms), the isolated rigid flap-lag blade (trimmed at every point: 61-74 ms), the
-#: elastic blade in flap, lag and torsion (its periodic equilibrium at every point: 0.40 s),
+#: elastic blade in flap, lag and torsion (its periodic equilibrium at every point, 8
+#: states: 0.40 s),
 #: the rotor in air resonance (blades trimmed and their loads assembled at every sample of
 #: ``A``: 0.52 s on the command's default grid, 20 states: 132 s on 2 processes)
 SECONDS_PER_POINT_OF = {"blade": (SECONDS_PER_POINT, 10), "rotor": (0.17e-3, 12),
                         "elastic rotor": (3.7e-3, 20), "flap-lag": (70e-3, 6),
-                        "elastic lag": (0.40, 10), "air resonance": (0.52, 20)}
+                        "elastic lag": (0.40, 8), "air resonance": (0.52, 20)}
 #: start-up of a map (worker processes, compiled kernels loaded from their cache: 0.2-0.4 s
 #: for 2 local processes)
 SECONDS_TO_START = 0.3
@@ -426,7 +427,7 @@ def _guess_n(spec: _Spec) -> int:
         return build_rotor(spec.target).n
     if spec.is_case:
         m = spec.target.model
-        return 2 * (m.bending_modes + m.torsion_modes)
+        return 2 * (m.bending_modes + m.torsion_modes + getattr(m, "lag_modes", 0))
     return 2
 
 
