@@ -38,6 +38,14 @@ def test_a_rotor_without_a_viscous_damper_has_no_damper_axis():
     assert set(rotor_default_grid(case)) == {"omega"}
 
 
+def test_a_rotor_at_rest_has_no_default_speeds(tmp_path, capsys):
+    # rotor.omega = 0 would make 56 speeds of 0: refused, naming the field and the way out
+    assert cli.main(["coleman", "hammond1974", "--set", "rotor.omega=0", "--no-plot",
+                     "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "rotor.omega = 0.0 is invalid" in err and "--omega" in err
+
+
 def test_coleman_default_speeds_are_the_maps(tmp_path, capsys):
     # the model rotor of the air-resonance case turns at 75.4 rad/s: its Coleman diagram
     # by default spans 18.85 to 226.2 rad/s (the old fixed 5:60 missed its operating speed)

@@ -41,6 +41,9 @@ ROTOR_DEFAULT_TEXT = ("omega 0.25 to 3 times rotor.omega (56 values), lag_damper
 def rotor_default_grid(case) -> dict[str, str]:
     """The default grid SPECs of a rotor case (:data:`ROTOR_DEFAULT_GRID`)."""
     om = case.rotor.omega
+    if not (om is not None and om > 0):
+        raise InputError("rotor.omega", om, "> 0 for the default rotor speeds (0.25 to 3 "
+                         "times it), or give the speeds: --omega SPEC")
     a, b, n = ROTOR_DEFAULT_GRID["omega"]
     grid_ = {"omega": f"{a * om:.6g}:{b * om:.6g}:{n}"}
     d = case.rotor.lag_damper
