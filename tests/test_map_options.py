@@ -30,7 +30,7 @@ class Counting:
     (dict(workers=0), "workers"), (dict(workers=-1), "workers"), (dict(workers=1.5), "workers"),
     (dict(max_pending=0), "max_pending"), (dict(batch_size=0), "batch_size"),
     (dict(resume="yes"), "resume"), (dict(progress="no"), "progress"),
-    (dict(rtol=-1e-3), "rtol"),
+    (dict(rtol=-1e-3), "rtol"), (dict(rtol=2.0), "rtol"),   # every point failed before
 ])
 def test_a_bad_option_is_refused_before_any_point(options, field):
     target = Counting()

@@ -194,9 +194,9 @@ def stability_map(target, executor=None, *, out: str | os.PathLike | None = None
         try:
             rtol = float(rtol)
         except (TypeError, ValueError):
-            raise InputError("rtol", rtol, "a positive number") from None
-        if not (math.isfinite(rtol) and rtol > 0):
-            raise InputError("rtol", rtol, "a positive number")
+            raise InputError("rtol", rtol, "a number in (0, 1)") from None
+        if not (math.isfinite(rtol) and 0 < rtol < 1):  # (fb.floquet's range)
+            raise InputError("rtol", rtol, "a number in (0, 1)")
     fopts = dict(floquet_options or {})
     if "rtol" in fopts or "steps" in fopts or "method" in fopts:
         raise InputError("floquet_options", sorted(fopts), "other options than method, steps, "
