@@ -423,15 +423,17 @@ def _terms(rot: _Rotor, bd: _Blade, psi, *, aero: bool = True, inertia: bool = T
                  + I_b * (np.moveaxis(_cross(np.moveaxis(d1, -1, -2), L0[:, None, :]), -1, -2)
                           + crossm(E1, dL)))
         # body motion: int m a_body = m_b a_c + w' x (m_b p + S_b e1) + 2 w x (m_b e j + S_b W)
-        for c in range(3 * nh):
-            a_c = np.broadcast_to(ac[:, c], (m, 3))
-            om = np.broadcast_to(w[:, c], (m, 3))
-            omd = np.broadcast_to(wd[:, c], (m, 3))
-            if not (a_c.any() or om.any() or omd.any()):
-                continue
+        # for every body column with a motion at once: axis 0 the columns (the same
+        # operations on each element as column by column)
+        cols = [c for c in range(3 * nh) if ac[:, c].any() or w[:, c].any() or wd[:, c].any()]
+        if cols:
+            shape = (len(cols), m, 3)
+            a_c = np.broadcast_to(ac[:, cols].T[:, None, :], shape)
+            om = np.broadcast_to(w[:, cols].T[:, None, :], shape)
+            omd = np.broadcast_to(wd[:, cols].T[:, None, :], shape)
             fa = (m_b * a_c + _cross(omd, m_b * p + S_b * E1)
                   + 2 * _cross(om, m_b * e * j + S_b * Wv))
-            F_u[:, :, c] -= fa
+            F_u[:, :, cols] -= np.moveaxis(fa, 0, -1)
             ma = (_cross(m_b * p + S_b * E1, a_c)
                   + m_b * _cross(p, _cross(omd, p))
                   + S_b * (_cross(p, _cross(omd, E1)) + _cross(E1, _cross(omd, p)))
@@ -439,10 +441,10 @@ def _terms(rot: _Rotor, bd: _Blade, psi, *, aero: bool = True, inertia: bool = T
                   + 2 * (m_b * _cross(p, _cross(om, e * j))
                          + S_b * (_cross(p, _cross(om, Wv)) + _cross(E1, _cross(om, e * j)))
                          + I_b * _cross(E1, _cross(om, Wv))))
-            M_u[:, :, c] -= ma
+            M_u[:, :, cols] -= np.moveaxis(ma, 0, -1)
             for r in range(2):
-                Q[:, r, c] -= (S_b * _dot(nq[r], a_c + _cross(omd, p) + 2 * e * _cross(om, j))
-                               + I_b * _dot(nq[r], _cross(omd, E1) + 2 * _cross(om, Wv)))
+                Q[:, r, cols] -= (S_b * _dot(nq[r], a_c + _cross(omd, p) + 2 * e * _cross(om, j))
+                                  + I_b * _dot(nq[r], _cross(omd, E1) + 2 * _cross(om, Wv))).T
     if aero:
         _aero(rot, bd, psi, X, locals_=dict(E1=E1, Eb=Eb, Ez=Ez, E2=E2, E3=E3, E3b=E3b,
                                             E2b=E2b, E2z=E2z, p=p, w=w, vc=vc),
