@@ -34,8 +34,15 @@ DEFAULT_GRID = {"mu": "0:1.2:25", "kappa": "0.4:0.7:13"}
 #: twice the case's (no damper axis when the case has no viscous or hydraulic damper);
 #: for Hammond's rotor (21 rad/s, c = 4067.5) about 5:63:56 and 0:8135:9
 ROTOR_DEFAULT_GRID = {"omega": (0.25, 3.0, 56), "lag_damper.c": (0.0, 2.0, 9)}
-ROTOR_DEFAULT_TEXT = ("omega 0.25 to 3 times rotor.omega (56 values), lag_damper.c 0 to "
-                      "twice the case's (9 values)")
+ROTOR_DEFAULT_TEXT = ("omega {0[0]:g} to {0[1]:g} times rotor.omega ({0[2]} values), "
+                      "lag_damper.c {1[0]:g} to {1[1]:g} times the case's ({1[2]} values)"
+                      ).format(*ROTOR_DEFAULT_GRID.values())
+
+
+def _viscous_damper(case) -> bool:
+    """Whether the case's lag damper has a ``c`` to sweep (viscous or hydraulic)."""
+    d = case.rotor.lag_damper
+    return d is not None and d.model in ("viscous", "hydraulic")
 
 
 def rotor_default_grid(case) -> dict[str, str]:
@@ -46,10 +53,10 @@ def rotor_default_grid(case) -> dict[str, str]:
                          "times it), or give the speeds: --omega SPEC")
     a, b, n = ROTOR_DEFAULT_GRID["omega"]
     grid_ = {"omega": f"{a * om:.6g}:{b * om:.6g}:{n}"}
-    d = case.rotor.lag_damper
-    if d is not None and d.model in ("viscous", "hydraulic") and d.c and d.c > 0:
+    c = case.rotor.lag_damper.c if _viscous_damper(case) else 0.0
+    if c and c > 0:
         a, b, n = ROTOR_DEFAULT_GRID["lag_damper.c"]
-        grid_["lag_damper.c"] = f"{a * d.c:.6g}:{b * d.c:.6g}:{n}"
+        grid_["lag_damper.c"] = f"{a * c:.6g}:{b * c:.6g}:{n}"
     return grid_
 #: the default grid of an isolated rigid flap-lag blade: advance ratio x lag damper
 FLAP_LAG_DEFAULT_GRID = {"mu": "0:0.4:5", "rotor.lag_damper.c": "1000:5000:3"}
@@ -214,8 +221,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
             default = [(k, v, f"--{k}") for k, v in rotor_default_grid(case).items()]
         elif case.model.blade == "rigid":  # the isolated rigid flap-lag blade
             grid_ = dict(FLAP_LAG_DEFAULT_GRID)
-            d = case.rotor.lag_damper
-            if d is None or d.model not in ("viscous", "hydraulic"):
+            if not _viscous_damper(case):
                 grid_.pop("rotor.lag_damper.c")
             default = [(k, v, f"--{k}") for k, v in grid_.items()]
         given = args.axes or default

@@ -225,26 +225,29 @@ class PeriodicSystem:
         return float(np.sum(tr.real * w[None, :] * (0.5 * (b - a))[:, None]))
 
 
+def _finite_real(value) -> float | None:
+    """``value`` as a finite float, or None (text and bools are not numbers here)."""
+    if isinstance(value, (str, bytes, bool)):
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
 def check_period(period) -> float:
     """``period`` as a float, or :class:`InputError` unless it is positive and finite."""
-    if isinstance(period, (str, bytes, bool)):
-        raise InputError("period", period, "a positive finite number")
-    try:
-        T = float(period)
-    except (TypeError, ValueError):
-        raise InputError("period", period, "a positive finite number") from None
-    if not (math.isfinite(T) and T > 0):
+    T = _finite_real(period)
+    if T is None or not T > 0:
         raise InputError("period", period, "a positive finite number")
     return T
 
 
 def check_t0(t0) -> float:
     """``t0`` as a float, or :class:`InputError` unless it is a finite real number."""
-    try:
-        x = None if isinstance(t0, (str, bytes, bool)) else float(t0)
-    except (TypeError, ValueError):
-        x = None
-    if x is None or not math.isfinite(x):
+    x = _finite_real(t0)
+    if x is None:
         raise InputError("t0", t0, "a finite real number (the start of the period)")
     return x
 

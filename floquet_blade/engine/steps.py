@@ -118,6 +118,7 @@ def _power_bound(sub: np.ndarray, balance) -> np.ndarray:
             X = X @ X
         return norm1 * np.abs(X).sum(axis=-2).max(axis=-1) ** (1.0 / 16.0)
 
+
 def _rfft_abs(x: np.ndarray, axis: int) -> np.ndarray:
     """``|rfft(x)|`` along ``axis``; for a complex ``x`` the larger of its real and
     imaginary parts' (harmonic ``k`` of either is harmonic ``+-k`` of ``x``)."""

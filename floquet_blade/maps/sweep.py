@@ -384,8 +384,7 @@ def estimate_map(target, axes: dict, workers: int = 1) -> dict[str, float]:
     the state count and kind the map will have (what ``floquet-blade map`` prints)."""
     spec = _Spec(target, tuple(axes), tuple(np.asarray(v) for v in axes.values()), None,
                  None, 36)
-    total = int(np.prod([len(v) for v in axes.values()]))
-    return estimate(total, _guess_n(spec), workers, map_kind(spec))
+    return estimate(int(np.prod(spec.shape)), _guess_n(spec), workers, map_kind(spec))
 
 
 def _check_memory(spec: _Spec, total: int, nmax: int) -> None:
