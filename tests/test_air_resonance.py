@@ -676,6 +676,34 @@ def test_labels_layout_and_mistuned_blade():
     assert one_off._rotor.blades[0].blade.lag_damper.E > 0.0
 
 
+def test_identical_blades_are_assembled_together_bit_for_bit():
+    """Blades with the same data are evaluated in one ``_terms`` call on all their
+    azimuths: every array of ``_terms`` has the samples on axis 0, so the result must be
+    bitwise that of one call a blade, for an isotropic rotor in forward flight (reversed
+    flow on some blades and not others at the same instant) and for a rotor with one blade
+    apart (two groups)."""
+    from floquet_blade.rotor import air_resonance as ar
+
+    psi = np.linspace(0.0, TWO_PI, 29)
+    cases = [fb.load_case("air_resonance").with_(mu=0.35),
+             fb.load_case("air_resonance").with_(**{"blades.2.lag_damper.c": 0.0})]
+    for case in cases:
+        rot = fb.build_rotor(case)._rotor
+        nb = rot.nb
+        got = list(rot._blade_terms(psi))
+        by_blade = {k: t for k, _, t in got}
+        assert sorted(by_blade) == list(range(nb))
+        for k0, bd in enumerate(rot.blades):
+            want = ar._terms(rot, bd, psi + TWO_PI * k0 / nb)
+            for key, v in want.items():
+                assert np.array_equal(by_blade[k0][key], v), (case.name, k0, key)
+    # premises: reversed flow crosses the root in the first case; in the second the blade
+    # apart is its own group
+    assert fb.build_rotor(cases[0])._rotor.edges()
+    rot = fb.build_rotor(cases[1])._rotor
+    assert not ar._same(rot.blades[0], rot.blades[1]) and ar._same(rot.blades[0], rot.blades[2])
+
+
 def test_bad_input_names_the_key():
     case = fb.load_case("air_resonance")
     with pytest.raises(CaseError) as err:

@@ -627,3 +627,48 @@ def test_batch_trace_integral_with_and_without_a_seam_jump():
     for r, cp in zip(fb.floquet_batch(jump, 2 * np.pi, n=2, rtol=1e-6), c):
         exact = -2 * np.pi * cp - 0.01 * 2 * np.pi ** 2
         assert r.trace_integral == pytest.approx(exact, rel=1e-12)
+
+
+def test_a_batch_with_select_is_sampled_only_for_the_systems_still_refining():
+    # A_batch(t, select=idx) (the protocol of evaluate.BatchSampler): the engine then samples
+    # only the systems it still integrates. Each system's result must be bit for bit that of
+    # the same batch without ``select`` (its rows are the same numbers), and the systems
+    # sampled must be fewer: the family's step counts differ (46 to 320), so refining the
+    # slow ones alone leaves the others out.
+    P = len(FAMILY)
+    A_all = family(FAMILY)
+    sampled = {"plain": 0, "select": 0}
+    seen = []
+
+    def plain(t):
+        a = A_all(t)
+        sampled["plain"] += a.shape[0] * a.shape[1]
+        return a
+
+    def selecting(t, select=None):
+        idx = np.arange(P) if select is None else np.asarray(select)
+        seen.append(idx)
+        a = family(FAMILY[idx])(t)
+        sampled["select"] += a.shape[0] * a.shape[1]
+        return a
+
+    want = fb.floquet_batch(plain, T, n=4, rtol=1e-8)
+    got = fb.floquet_batch(selecting, T, n=4, rtol=1e-8)
+    assert len({r.steps for r in want}) > 1            # premise: different step counts
+    for r, w in zip(got, want):
+        assert r.steps == w.steps
+        assert np.array_equal(r.monodromy, w.monodromy)
+        assert np.array_equal(r.multipliers, w.multipliers)
+        assert r.error_estimate == w.error_estimate
+        assert r.nfev == w.nfev                         # instants of one system, as before
+    assert any(idx.size < P for idx in seen)
+    assert all(np.all(np.diff(idx) > 0) and idx.min() >= 0 and idx.max() < P for idx in seen)
+    assert sampled["select"] < 0.8 * sampled["plain"], sampled
+
+
+def test_a_batch_select_of_the_wrong_size_is_refused():
+    def bad(t, select=None):
+        return family(FAMILY)(t)                       # ignores select: all 8 systems
+
+    with pytest.raises(fb.InputError, match="A_batch"):
+        fb.floquet_batch(bad, T, n=4, rtol=1e-8)

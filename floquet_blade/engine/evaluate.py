@@ -1,8 +1,11 @@
 """Evaluating a system's matrix: the checks shared by the frozen-azimuth, time-domain and
-python-control front ends (one job: turn ``sys`` and ``t`` into checked real matrices)."""
+python-control front ends and the batch engine (one job: turn ``sys`` and ``t`` into
+checked matrices)."""
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -10,6 +13,65 @@ import numpy as np
 from ..errors import InputError
 
 
+class BatchSampler:
+    """``A_batch(t) -> (P, m, n, n)`` sampled with its checks (shape, finite entries).
+
+    :meth:`subset` gives the sampler of some of the ``P`` systems. When ``A_batch`` takes
+    a keyword ``select`` (``A_batch(t, select=idx)``: the systems ``idx``, ascending
+    indices into the batch, alone, bit for bit the rows ``A_batch(t)[idx]``), a subset is
+    sampled alone; otherwise the whole batch is sampled and the rows kept. A batch that
+    assembles its systems one by one (a rotor in air resonance, a map of a user's factory)
+    then costs what the systems still integrating cost, not what the whole batch does.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = np.array([0.0, 1.0, 2.0])
+    >>> def A(t, select=None):
+    ...     cc = c if select is None else c[select]
+    ...     return np.broadcast_to(-cc[:, None, None, None], (cc.size, t.size, 1, 1))
+    >>> s = BatchSampler(A, 1)
+    >>> s(np.zeros(2)).shape, s.selects, float(s.subset(np.array([2]))(np.zeros(1))[0, 0, 0, 0])
+    ((3, 2, 1, 1), True, -2.0)
+    """
+
+    def __init__(self, A_batch: Callable, n: int, select: np.ndarray | None = None,
+                 selects: bool | None = None):
+        self.A_batch, self.n, self.select = A_batch, int(n), select
+        self.selects = _takes_select(A_batch) if selects is None else selects
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, float)
+        if self.select is not None and self.selects:
+            a = np.asarray(self.A_batch(t, select=self.select))
+        else:
+            a = np.asarray(self.A_batch(t))
+        P = None if self.select is None or not self.selects else self.select.size
+        if a.ndim != 4 or a.shape[1:] != (t.size, self.n, self.n) or (P is not None
+                                                                       and a.shape[0] != P):
+            raise InputError("A_batch", f"array of shape {a.shape}",
+                             f"shape ({'P' if P is None else P}, {t.size}, {self.n}, {self.n})")
+        if self.select is not None and not self.selects:
+            a = a[self.select]
+        if not np.all(np.isfinite(a)):
+            raise InputError("A_batch", "non-finite entries", "finite A for every system and t")
+        return a
+
+    def subset(self, sel: np.ndarray) -> "BatchSampler":
+        """The sampler of the systems ``sel`` (ascending indices into this sampler's)."""
+        sel = np.asarray(sel, dtype=int)
+        full = sel if self.select is None else self.select[sel]
+        return BatchSampler(self.A_batch, self.n, full, self.selects)
+
+
+def _takes_select(fn: Callable) -> bool:
+    """Whether ``fn`` takes a keyword ``select``."""
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+    p = params.get("select")
+    return p is not None and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
 
 def _system_period(sys: Any) -> float | None:
     """The period of ``sys`` if it has one (a PeriodicSystem), else ``None``."""

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import AccuracyWarning, InputError
+from .evaluate import BatchSampler
 from .exponents import LEAST_STABLE, RULE, FloquetModes, _modes_from, _resolve
 from .heap import keep_heap
 from .methods import DEFAULT_METHOD, METHODS, _ordered_product, monodromy_factors  # noqa: F401
@@ -449,7 +450,9 @@ def floquet_batch(
     ----------
     A_batch : callable
         ``A_batch(t)`` for a 1-D array ``t`` of length ``m`` returns ``(P, m, n, n)``:
-        the ``P`` systems sampled at the same times.
+        the ``P`` systems sampled at the same times. If it takes a keyword ``select``,
+        ``A_batch(t, select=idx)`` returns the systems ``idx`` alone (bit for bit those
+        rows), and the systems still refining are then sampled without the others.
     period, n : float, int
         Common period and state count.
     method, steps, edges, schur, t0, **options
@@ -505,15 +508,7 @@ def floquet_batch(
     helper = PeriodicSystem(lambda t: np.zeros((n, n)), T, check=False)
     all_edges = (0.0,) + helper._clean_edges(edges)
 
-    def sampler(t):
-        a = np.asarray(A_batch(np.asarray(t, float)))
-        if a.ndim != 4 or a.shape[1:] != (t.size, n, n):
-            raise InputError("A_batch", f"array of shape {a.shape}",
-                             f"shape (P, {t.size}, {n}, {n})")
-        if not np.all(np.isfinite(a)):
-            raise InputError("A_batch", "non-finite entries", "finite A for every system and t")
-        return a
-
+    sampler = BatchSampler(A_batch, n)
     if steps is None:  # each system's own step count: its result does not depend on the batch
         groups, nfev, probe = _integrate_each(sampler, T, n, method, rtol, max_steps, refine,
                                               all_edges, t0, harmonics)

@@ -291,6 +291,14 @@ def _quantize(N: int) -> int:
     return -(-N >> e) << e if N > 0 else N
 
 
+def _subset(sampler, sel):
+    """The sampler of the systems ``sel`` of ``sampler``'s batch (its own ``subset`` when it
+    has one: :class:`~.evaluate.BatchSampler`)."""
+    if hasattr(sampler, "subset"):
+        return sampler.subset(sel)
+    return lambda t: sampler(t)[sel]
+
+
 def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0,
                     harmonics=None):
     """Automatic steps chosen for each system on its own, so that a system's result does not
@@ -320,7 +328,7 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0,
         for c in np.unique(counts):
             sel = idx[counts == c]
             whole = sel.size == P
-            sub = sampler if whole else (lambda t, sel=sel: sampler(t)[sel])
+            sub = sampler if whole else _subset(sampler, sel)
             sc = None if scale is None else scale[sel]
             F, grid, k = monodromy_factors(sub, T, int(c), method, edges, t0, sc,
                                            _block_steps(sel.size, n))

@@ -160,9 +160,10 @@ def _generic_groups(spec: _Spec, points: list[dict], rec, local: list[int]):
     for (n, period, edges), members in groups.items():
         systems = [s for _, s in members]
 
-        def A_batch(t, systems=systems):
+        def A_batch(t, systems=systems, select=None):
             t = np.atleast_1d(np.asarray(t, dtype=float))
-            return np.stack([s.sample(t) for s in systems])
+            some = systems if select is None else [systems[i] for i in select]
+            return np.stack([s.sample(t) for s in some])
 
         def subset(ms, systems=systems, n=n, period=period, edges=edges):
             some = [systems[i] for i in ms]

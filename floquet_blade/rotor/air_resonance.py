@@ -54,12 +54,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..aero.loads import load_partials, loads_unchecked
 from ..case.data import Case
 from ..engine.periodic import PeriodicSystem
 from ..errors import CaseError
 from .dampers import damper
-from .flap_lag import FlapLagBlade, _boundary, jacobian, rates, velocities
+from .air_resonance_aero import _aero, _cross, _dot
+from .flap_lag import FlapLagBlade, jacobian, rates
 from .hub import RotorSystem
 from .multiblade import StateLayout
 
@@ -131,21 +131,6 @@ def _blades(case: Case) -> list[_Blade]:
             eq = equilibrium(blade, eq1.flight, inflow=eq1.flight.inflow)
         out.append(_Blade(blade, float(m_b), float(S_b), float(I_b), eq))
     return out
-
-
-def _cross(a, b):
-    """``a x b`` along the last axis (length 3), broadcast: the operations of
-    ``numpy.cross`` (the same bits) without its per-call axis handling, which was most of
-    the time of an air-resonance system's ``A(psi)`` (2740 calls a Floquet analysis)."""
-    a, b = np.asarray(a), np.asarray(b)
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack(np.broadcast_arrays(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2,
-                                        a0 * b1 - a1 * b0), axis=-1)
-
-
-def _dot(a, b):
-    return np.sum(a * b, axis=-1)
 
 
 class _Rotor:
@@ -250,9 +235,7 @@ class _Rotor:
         R[:, ub, N + 2 * nb:2 * N] -= self.Cu
         F0 = np.zeros((m, 3))
         G = np.concatenate([self.Tu, self.Ru], axis=0)   # (6, nh): (F, M) -> u
-        for k0, bd in enumerate(self.blades):
-            pk = psi + TWO_PI * k0 / nb
-            t = _terms(self, bd, pk, aero=aero, inertia=inertia, motion=motion)
+        for k0, bd, t in self._blade_terms(psi, aero=aero, inertia=inertia, motion=motion):
             cols = self.blade_columns(k0)
             rows = [k0, nb + k0]
             nd = bd.blade.damper_states
@@ -293,6 +276,28 @@ class _Rotor:
                 tilt = _cross(np.broadcast_to(ax, F0.shape), F0)   # (m, 3)
                 R[:, 2 * nb:2 * nb + 2, 2 * nb + i] += tilt[:, :2]
         return M, R, D
+
+    def _blade_terms(self, psi, **kw):
+        """``(k0, blade, _terms at its azimuths psi + 2 pi k0 / Nb)`` for every blade.
+        Blades with the same data (:func:`_same`) and equilibrium are evaluated in one call of
+        :func:`_terms` on all their azimuths together (the operations on each sample are
+        those of a call of its own: every array of ``_terms`` has the samples on axis 0,
+        so the result is bitwise that of blade-by-blade calls; one call's fixed cost, about
+        1.4 ms, instead of one a blade)."""
+        m, nb = psi.size, self.nb
+        groups: list[list[int]] = []
+        for k0, bd in enumerate(self.blades):
+            for g in groups:
+                if _same(self.blades[g[0]], bd) and self.blades[g[0]].eq is bd.eq:
+                    g.append(k0)
+                    break
+            else:
+                groups.append([k0])
+        for g in groups:
+            allpsi = np.concatenate([psi + TWO_PI * k0 / nb for k0 in g])
+            t = _terms(self, self.blades[g[0]], allpsi, **kw)
+            for i, k0 in enumerate(g):
+                yield k0, self.blades[k0], {key: v[i * m:(i + 1) * m] for key, v in t.items()}
 
     def assemble(self, psi) -> np.ndarray:
         """``A(psi)`` (``(m, n, n)``)."""
@@ -454,124 +459,6 @@ def _terms(rot: _Rotor, bd: _Blade, psi, *, aero: bool = True, inertia: bool = T
     return out
 
 
-def _aero(rot, bd, psi, X, locals_, F_b, M_b, F_u, M_u, Q, F0):
-    """Aerodynamic parts of :func:`_terms` (added in place)."""
-    blade, flight = bd.blade, bd.eq.flight
-    I_b = bd.I_b
-    g = blade.gamma / 2.0
-    Fc = blade.gamma * I_b / (2.0 * rot.R)              # 1/2 rho a c R^3
-    e, R, nh = rot.e, rot.R, rot.nh
-    E1, Eb, Ez, E2, E3 = (locals_[n] for n in ("E1", "Eb", "Ez", "E2", "E3"))
-    E3b, E2b, E2z, p = (locals_[n] for n in ("E3b", "E2b", "E2z", "p"))
-    w, vc = locals_["w"], locals_["vc"]
-    theta, uT, uP, x, wt = velocities(blade, flight, psi, X)
-    dr = blade.drag_ratio
-    rf = blade.reversed_flow
-    fz, fx = loads_unchecked(theta, uT, uP, dr, rf)
-    pa = load_partials(theta, uT, uP, dr, reversed_flow=rf)
-    mu, lam = flight.mu, flight.inflow
-    b, z, bdot = X[:, 0:1], X[:, 1:2], X[:, 2:3]
-    sp, cp = np.sin(psi)[:, None], np.cos(psi)[:, None]
-    sb, cb, sz, cz = np.sin(b), np.cos(b), np.sin(z), np.cos(z)
-    one = np.ones_like(uT)
-    duT = [-x * sb - mu * cp * sz * sb - lam * cb * sz,
-           mu * (-sp * sz + cp * cz * cb) - lam * sb * cz, 0.0 * one, x * one]
-    duP = [-lam * sb + x * cb * sz + mu * cp * cb, x * (-bdot * sz + sb * cz),
-           x * cz * one, 0.0 * one]
-    # section positions s(x) = p + (x R - e) e1 (m, nodes, 3)
-    rho = x * R - e
-    s = p[:, None, :] + rho[..., None] * E1[:, None, :]
-    e2, e3 = E2[:, None, :], E3[:, None, :]
-    fvec = fz[..., None] * e3 - fx[..., None] * e2      # section force direction x value
-    F0 += Fc * np.sum(wt[..., None] * fvec, axis=1)
-    # Leibniz data of the reversed-flow boundary (u_T = c1 x + c0 = 0 at x_r)
-    leib = None
-    if rf and mu > 0:
-        c0, c1, xr = _boundary(blade, flight, psi, X)
-        inside = (xr > blade.root) & (xr < blade.tip_loss)
-        if np.any(inside):
-            xr_ = np.where(inside, xr, 0.0)
-            c1_ = np.where(inside, c1, 1.0)
-            Sb_, Cb_, Sz_, Cz_ = sb[:, 0], cb[:, 0], sz[:, 0], cz[:, 0]
-            uPr = lam * Cb_ + xr_ * (bdot[:, 0] * Cz_ + Sb_ * Sz_) + mu * cp[:, 0] * Sb_
-            J = np.where(inside, 2.0 * uPr * uPr * np.sign(c1_), 0.0)   # f_x(x_r-) - f_x(x_r+)
-            s_r = p + (xr_ * R - e)[:, None] * E1
-            leib = (xr_, c1_, J, s_r, np.where(inside, c0, 0.0))
-            Sb_, Cb_, Sz_, Cz_ = sb[:, 0], cb[:, 0], sz[:, 0], cz[:, 0]
-            sp0, cp0 = sp[:, 0], cp[:, 0]
-            dc0 = [-mu * cp0 * Sz_ * Sb_ - lam * Cb_ * Sz_,
-                   mu * (-sp0 * Sz_ + cp0 * Cz_ * Cb_) - lam * Sb_ * Cz_, 0.0 * Sb_, 0.0 * Sb_]
-            dc1 = [-Sb_, 0.0 * Sb_, 0.0 * Sb_, 1.0 + 0.0 * Sb_]
-
-    def integrate(dfz, dfx, dvec_dir=None, ds=None, dxr=None, blade_col=None):
-        """Force, moment and blade generalized forces of a load perturbation."""
-        dvec = dfz[..., None] * e3 - dfx[..., None] * e2
-        if dvec_dir is not None:
-            dvec = dvec + dvec_dir
-        F = Fc * np.sum(wt[..., None] * dvec, axis=1)
-        Mo = Fc * np.sum(wt[..., None] * _cross(s, dvec), axis=1)
-        if ds is not None:
-            Mo = Mo + Fc * np.sum(wt[..., None] * _cross(ds, fvec), axis=1)
-        Qb = g * I_b * cz[:, 0] * np.sum(wt * x * dfz, axis=1)
-        Qz = -g * I_b * np.sum(wt * x * dfx, axis=1)
-        if leib is not None and dxr is not None:
-            xr_, c1_, J, s_r, _ = leib
-            jd = (J * dxr)[:, None]                 # jump of f_x times the boundary's motion
-            F = F + Fc * jd * (-E2)
-            Mo = Mo + Fc * jd * _cross(s_r, -E2)
-            Qz = Qz - g * I_b * xr_ * J * dxr
-        return F, Mo, Qb, Qz
-
-    # blade states: the isolated blade's own generalized forces are in A_iso; here the
-    # force and moment on the body
-    dxr_b = None
-    for jj in range(4):
-        dfz = pa.dFz_dUT * duT[jj] + pa.dFz_dUP * duP[jj]
-        dfx = pa.dFx_dUT * duT[jj] + pa.dFx_dUP * duP[jj]
-        if jj == 0:
-            ddir = fz[..., None] * E3b[:, None, :] - fx[..., None] * E2b[:, None, :]
-            ds = rho[..., None] * Eb[:, None, :]
-        elif jj == 1:
-            ddir = -fx[..., None] * E2z[:, None, :]
-            ds = rho[..., None] * Ez[:, None, :]
-        else:
-            ddir, ds = None, None
-        if leib is not None:
-            xr_, c1_, J, s_r, c0 = leib
-            dxr_b = -dc0[jj] / c1_ + c0 * dc1[jj] / (c1_ * c1_)
-        F, Mo, _, _ = integrate(dfz, dfx, ddir, ds, dxr_b)
-        F_b[:, :, jj] += F
-        M_b[:, :, jj] += Mo
-    # body motion: section velocity v_c + w x s (per Omega R) and the free stream's tilt
-    for c in range(2 * nh):
-        om = w[:, c]
-        v = vc[:, c]
-        pitch_disp = c < nh and c >= 2 and rot.rotations[c - 2] == "pitch"
-        if not (om.any() or v.any() or pitch_disp):
-            continue
-        dv = (v[None, None, :] + _cross(np.broadcast_to(om, s.shape), s)) / R
-        dUT = _dot(dv, e2)
-        dUP = _dot(dv, e3)
-        if pitch_disp:                       # air velocity (0, 0, mu theta) in body axes
-            dUT = dUT - mu * (-sz * sb) * one
-            dUP = dUP - mu * cb * one
-        dfz = pa.dFz_dUT * dUT + pa.dFz_dUP * dUP
-        dfx = pa.dFx_dUT * dUT + pa.dFx_dUP * dUP
-        dxr = None
-        if leib is not None:
-            xr_, c1_, J, s_r, _ = leib
-            dvr = (v[None, :] + _cross(np.broadcast_to(om, s_r.shape), s_r)) / R
-            dUTr = _dot(dvr, E2)
-            if pitch_disp:
-                dUTr = dUTr + mu * sz[:, 0] * sb[:, 0]
-            dxr = -dUTr / c1_
-        F, Mo, Qb, Qz = integrate(dfz, dfx, None, None, dxr)
-        F_u[:, :, c] += F
-        M_u[:, :, c] += Mo
-        Q[:, 0, c] += Qb
-        Q[:, 1, c] += Qz
-
-
 class AirResonanceSystem(RotorSystem):
     """The rotor of rigid flap-lag blades with aerodynamics on its hub and fuselage, as a
     :class:`~floquet_blade.engine.periodic.PeriodicSystem` in ``psi`` (period ``2 pi``), with
@@ -637,9 +524,12 @@ def build_air_resonance_batch(base: Case, points):
         raise CaseError("rotor.blades", sorted(sizes),
                         "the rotors of one batch share their number of states")
 
-    def A(psi):
+    def A(psi, select=None):
+        """``A(psi)`` of every rotor, or of the rotors ``select`` alone (each assembled on
+        its own: the engine samples only the rotors still refining their steps)."""
         psi = np.asarray(psi, dtype=float).ravel()
-        return np.stack([r.assemble(psi) for r in rotors])
+        some = rotors if select is None else [rotors[i] for i in select]
+        return np.stack([r.assemble(psi) for r in some])
 
     edges = tuple(sorted({e for r in rotors for e in r.edges()}))
     return RotorBatch(A, sizes.pop(), edges=edges)
