@@ -685,6 +685,31 @@ def test_bundled_elastic_lag_case_map_equals_its_points_and_names_the_lag_mode()
     assert np.all(m.max_real_exponent[1] < m.max_real_exponent[0] - 0.03)
 
 
+def test_an_inexact_equilibrium_warns_in_analyze_and_is_recorded_per_point_in_a_map():
+    """At mu = 1.2 the reversed-flow kinks leave the collocation at about 1e-5 after 512
+    azimuths (at 0.3 below 1e-6): fb.analyze warns (an AccuracyWarning naming the
+    difference); a map prints no warning but marks the points whose difference exceeds its
+    rtol ``inaccurate`` and says why in ``error``."""
+    import warnings
+
+    case = fb.load_case("ch34_lag")
+    eq = elastic_lag_equilibrium(case.with_(mu=1.2))
+    assert 1e-6 < eq.interpolation_error < 1e-3          # premise
+    with pytest.warns(fb.AccuracyWarning, match="converged to"):
+        fb.analyze(case, mu=1.2)
+    low = elastic_lag_equilibrium(case.with_(mu=0.3)).interpolation_error
+    rtol = 0.1 * eq.interpolation_error
+    assert low < rtol                                    # premise: only mu = 1.2 is flagged
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", fb.AccuracyWarning)
+        m = fb.stability_map(case, mu=[0.3, 1.2], kappa=[0.5], rtol=rtol, progress=False,
+                             workers=1)
+    status, error = np.asarray(m.status).ravel(), np.asarray(m.error).ravel()
+    assert status[0] == "ok" and error[0] == ""
+    assert status[1] == "inaccurate" and f"{eq.interpolation_error:.1e}" in error[1]
+    assert np.all(np.isfinite(m.spectral_radius))        # a result all the same
+
+
 def test_bundled_elastomeric_variant_has_the_hydraulic_loss_stiffness_at_the_lag_frequency():
     """cases/ch34_lag_elastomeric.toml: the elastomer of the hydraulic damper's loss
     stiffness at the elastic blade's first lag frequency (damper off), loss factor 0.5. Its

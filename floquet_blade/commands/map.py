@@ -305,7 +305,10 @@ def _run(args: argparse.Namespace, out: Path) -> int:
     n = result.spectral_radius.size
     frozen = (f"{int(result.frozen_stable.sum())} frozen-azimuth stable, "
               if np.any(np.isfinite(result.frozen_max_real)) else "")
+    inexact = int(np.sum((np.asarray(result.status) == "inaccurate") & ~result.failed))
+    inexact_text = (f", {inexact} inaccurate (the CSV's error column says why)" if inexact
+                    else "")
     print(f"{case.name}: {int(result.stable.sum())} of {n} points stable, "
-          f"{frozen}{int(result.failed.sum())} failed ({elapsed:.1f} s)")
+          f"{frozen}{int(result.failed.sum())} failed{inexact_text} ({elapsed:.1f} s)")
     print(f"wrote {nc}, {csv}" + (f", {png}" if png.exists() else ""))
     return 0

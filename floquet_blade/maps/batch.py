@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from ..errors import AccuracyWarning
 from .executors import _tune_allocator
-from .grid import _FLOAT_FIELDS, _SHARED_TABLES, _STR_FIELDS, _Spec
+from .grid import _FLOAT_FIELDS, _SHARED_TABLES, _STR_FIELDS, MAP_RTOL, _Spec
 
 def _empty_record(P: int, nmax: int) -> dict[str, np.ndarray]:
     rec: dict[str, np.ndarray] = {k: np.full(P, np.nan) for k in _FLOAT_FIELDS}
@@ -377,6 +379,51 @@ def _floquet_points(system: _System, kw: Mapping[str, Any]) -> list:
                          edges=system.edges or None, harmonics=system.harmonics, **kw)
 
 
+def _case_work(spec: _Spec, points: list[dict], rec, local: list[int]) -> list:
+    """The evaluation groups of a case sweep's points: ``[(indices, _System), ...]``; a
+    group that fails to build is retried a point at a time, a point that fails is recorded."""
+    groups: dict[tuple, list[int]] = {}
+    if spec.is_rotor:  # a rotor on its hub: every point in one batch
+        groups[()] = local
+    for j, p in enumerate(points if not groups else ()):
+        groups.setdefault(_group_key(spec, p), []).append(j)
+    work = []
+    for js in groups.values():
+        try:
+            work.append((js, _case_group(spec.target, [points[j] for j in js], spec)))
+        except Exception as exc:  # noqa: BLE001 - retry one point at a time
+            if len(js) == 1:
+                rec["error"][js[0]] = _error_text(exc)
+                rec["status"][js[0]] = "error"
+                continue
+            for j in js:
+                try:
+                    work.append(([j], _case_group(spec.target, [points[j]], spec)))
+                except Exception as exc1:  # noqa: BLE001
+                    rec["error"][j] = _error_text(exc1)
+                    rec["status"][j] = "error"
+    return work
+
+
+def _equilibrium_accuracy(rec, js: list[int], system: _System, spec: _Spec) -> None:
+    """An elastic lag blade's points whose periodic equilibrium (the collocation's two-level
+    difference) is less accurate than the map's ``rtol``: status ``inaccurate`` and the
+    reason in ``error`` (the Floquet result's own checks may add to it)."""
+    lag = getattr(system.A_batch, "lag", None)
+    if not lag or len(lag) != len(js):
+        return
+    from ..rotor.elastic_lag import equilibrium_note
+
+    rtol = spec.rtol if spec.rtol is not None else MAP_RTOL
+    for j, terms in zip(js, lag):
+        eq = terms.equilibrium
+        if not eq.interpolation_error > rtol or rec["status"][j] == "error":
+            continue
+        note = equilibrium_note(eq)
+        rec["error"][j] = note + (f"; {rec['error'][j]}" if rec["error"][j] else "")
+        rec["status"][j] = "inaccurate"
+
+
 def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndarray]:
     """Evaluate the points ``indices`` (flat grid indices) of a sweep; picklable."""
     _tune_allocator()
@@ -387,26 +434,13 @@ def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndar
     points = spec.points(indices)
     local = list(range(P))
     if spec.is_case:
-        groups: dict[tuple, list[int]] = {}
-        if spec.is_rotor:  # a rotor on its hub: every point in one batch
-            groups[()] = local
-        for j, p in enumerate(points if not groups else ()):
-            groups.setdefault(_group_key(spec, p), []).append(j)
-        work = []
-        for js in groups.values():
-            try:
-                work.append((js, _case_group(spec.target, [points[j] for j in js], spec)))
-            except Exception as exc:  # noqa: BLE001 - retry one point at a time
-                if len(js) == 1:
-                    rec["error"][js[0]] = _error_text(exc)
-                    rec["status"][js[0]] = "error"
-                    continue
-                for j in js:
-                    try:
-                        work.append(([j], _case_group(spec.target, [points[j]], spec)))
-                    except Exception as exc1:  # noqa: BLE001
-                        rec["error"][j] = _error_text(exc1)
-                        rec["status"][j] = "error"
+        # an elastic lag blade's equilibrium that converged short of its tolerance warns in
+        # fb.analyze; a map records it per point against its own rtol
+        # (_equilibrium_accuracy) instead of printing a warning a point
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*periodic equilibrium converged",
+                                    category=AccuracyWarning)
+            work = _case_work(spec, points, rec, local)
     else:
         work = _generic_groups(spec, points, rec, local)
     for js, system in work:
@@ -415,6 +449,7 @@ def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndar
             grow[:, : rec["multipliers"].shape[1]] = rec["multipliers"]
             rec["multipliers"] = grow
         _integrate(rec, js, system, spec, nmax)
+        _equilibrium_accuracy(rec, js, system, spec)
         # a rotor on its hub mixes rotating and fixed coordinates: its frozen-azimuth
         # roots mean nothing, so none are computed (frozen_max_real stays NaN)
         _frozen(rec, js, system, 0 if spec.is_rotor else spec.frozen_samples)

@@ -55,6 +55,7 @@ from ..aero.lag import LagAero, OperatingPoint
 from ..aero.matrices import AeroModel
 from ..case.data import Case
 from ..errors import CaseError
+from .collocation import Damper, derivative, solve_periodic
 from .dampers import DamperStateSpace, damper
 
 __all__ = ["ElasticLagEquilibrium", "elastic_lag_equilibrium", "LagTerms", "lag_terms"]
@@ -209,30 +210,28 @@ class ElasticLagEquilibrium:
 
 def _trig(samples: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Trigonometric interpolant of equally spaced periodic samples ``(N, n)`` and its
-    derivative at ``psi``."""
+    derivative at ``psi``: ``q(psi) = sum_k c_k e^(i k psi)`` over ``|k| < N/2`` and, for even
+    ``N``, the Nyquist coefficient split between ``+-N/2`` (a real interpolant,
+    ``c_(N/2) cos(N psi / 2)``). Real samples: the harmonics ``k = 0 .. N/2`` of
+    :func:`numpy.fft.rfft`, the others their conjugates; ``e^(i k psi)`` as powers of
+    ``e^(i psi)`` (a running product, round-off ``k eps``, instead of ``m N`` exponentials)."""
     N = samples.shape[0]
-    c = np.fft.fft(samples, axis=0) / N
-    k = np.fft.fftfreq(N, 1.0 / N)
-    if N % 2 == 0:                       # split the Nyquist mode: a real interpolant
-        c = np.concatenate([c, c[N // 2:N // 2 + 1]], axis=0)
-        c[N // 2] *= 0.5
-        c[-1] *= 0.5
-        k = np.concatenate([k, [N // 2]])
-        k[N // 2] = -N // 2
-    e = np.exp(1j * np.outer(psi, k))
-    return (e @ c).real, ((1j * k) * e @ c).real
-
-
-def _diff_matrix(N: int) -> np.ndarray:
-    """Fourier spectral differentiation on ``N`` (even) equally spaced points of
-    ``[0, 2 pi)``: ``D_jk = (-1)^(j-k) cot((j-k) pi / N) / 2`` (Trefethen, *Spectral
-    Methods in MATLAB*, ch. 3)."""
-    j = np.arange(N)
-    d = j[:, None] - j[None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        D = 0.5 * (-1.0) ** d / np.tan(d * np.pi / N)
-    D[d == 0] = 0.0
-    return D
+    c = np.fft.rfft(samples, axis=0) / N                      # (N//2 + 1, n)
+    k = np.arange(c.shape[0], dtype=float)
+    w = np.full(c.shape[0], 2.0)                              # k and -k together
+    w[0] = 1.0
+    if N % 2 == 0:
+        w[-1] = 1.0                                           # the split Nyquist mode
+    z = np.exp(1j * np.asarray(psi, dtype=float))
+    E = np.empty((z.size, k.size), dtype=complex)
+    E[:, 0] = 1.0
+    if k.size > 1:
+        E[:, 1:] = z[:, None]
+        np.cumprod(E[:, 1:], axis=1, out=E[:, 1:])
+    cw = c * w[:, None]
+    q = (E @ cw).real
+    dq = (E @ (cw * (1j * k)[:, None])).real   # Nyquist: -N/2 c sin(N psi / 2), as split
+    return q, dq
 
 
 def is_hover(case: Case) -> bool:
@@ -355,7 +354,7 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
             _, Kl = la.matrices(psi, op, tilt=False)
             K = Ks + Ka + Kl[0] + Kd
             Q = la.generalized_loads(psi, op)[0]
-            q0 = _solve(K, Q, case)
+            q0 = _solve_static(K, Q, case)
             res = float(np.linalg.norm(K @ q0 - Q) / max(np.linalg.norm(Q), 1e-300))
             T = float(la.thrust(psi, OperatingPoint(inflow=lam, q0=q0[None], q0_dot=zero))[0])
             return q0[None], res, T, 0.0, psi
@@ -373,41 +372,24 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
             if N not in grid:
                 psi = 2.0 * np.pi * np.arange(N) / N
                 _, Ca, Ka = am.matrices(mu=case.mu, psi=psi)
-                Dm = _diff_matrix(N)
-                grid[N] = (psi, Cs + Ca, Ks + Ka, Dm, Om ** 2 * np.kron(Dm @ Dm, Mt))
+                grid[N] = (psi, Cs + Ca, Ks + Ka)
             return grid[N]
 
+        damper = None if not nd else Damper(A=np.asarray(law.A, float),
+                                            b=np.asarray(law.B, float),
+                                            c=np.asarray(law.C, float), phi=phi)
+
         def level(lam, N):
-            psi, CsCa, KsKa, Dm, M2 = fixed(N)
+            psi, CsCa, KsKa = fixed(N)
             zero = np.zeros((N, n))
             op = OperatingPoint(inflow=lam, q0=zero, q0_dot=zero)
             Cl, Kl = la.matrices(psi, op, tilt=False)
             C = CsCa + Cl + E * P
             K = KsKa + Kl + D * P
             Q = la.generalized_loads(psi, op)                     # (N, n)
-            S = n + nd
-            b = np.zeros(N * S)
-            qi = (np.arange(N)[:, None] * S + np.arange(n)).ravel()
-            # (blockdiag(C_k) kron(D, I))[k i, l j] = C_k[i, j] D[k, l]
-            Aqq = Om * np.einsum("kij,kl->kilj", C, Dm).reshape(N * n, N * n)
-            Aqq += M2                        # Om^2 kron(D^2, M) + Om CD + blockdiag(K)
-            for k in range(N):
-                Aqq[k * n:(k + 1) * n, k * n:(k + 1) * n] += K[k]
-            if nd:
-                A = np.zeros((N * S, N * S))
-                A[np.ix_(qi, qi)] = Aqq
-            else:
-                A = Aqq
-            b[qi] = Q.ravel()
-            if nd:
-                ai = (np.arange(N)[:, None] * S + n + np.arange(nd)).ravel()
-                A[np.ix_(qi, ai)] = np.kron(np.eye(N), np.outer(phi, law.C))
-                A[np.ix_(ai, ai)] = Om * np.kron(Dm, np.eye(nd)) - np.kron(np.eye(N), law.A)
-                A[np.ix_(ai, qi)] = -np.kron(np.eye(N), np.outer(law.B, phi))
-            x = _solve(A, b, case)
-            res = float(np.linalg.norm(A @ x - b) / max(np.linalg.norm(b), 1e-300))
-            q = x[qi].reshape(N, n)
-            dq = (Dm @ q) * Om
+            x, res = _solve(C, K, Mt, Q, Om, damper, case)
+            q = x[:, :n]
+            dq = derivative(q) * Om
             T = float(np.mean(la.thrust(psi, OperatingPoint(inflow=lam, q0=q, q0_dot=dq))))
             return q, res, T, psi
 
@@ -498,17 +480,31 @@ def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
                     f"converge (C_T at zero inflow {a:.4g}, mu = {mu:g})")
 
 
-def _solve(K, Q, case):
+_SINGULAR = ("a blade that its springs, offset or damper hold in the plane: the elastic "
+             "blade's equilibrium equations are singular (no lag stiffness, or a neutral "
+             "once-per-rev mode)")
+
+
+def _solve_static(K, Q, case):
+    """``K^-1 Q`` (hover), a singular ``K`` named by the case's field."""
     try:
         x = np.linalg.solve(K, Q)
     except np.linalg.LinAlgError:
         x = None
     if x is None or not np.all(np.isfinite(x)):
-        raise CaseError("rotor.lag_spring", case.rotor.lag_spring,
-                        "a blade that its springs, offset or damper hold in the plane: the "
-                        "elastic blade's equilibrium equations are singular (no lag "
-                        "stiffness, or a neutral once-per-rev mode)")
+        raise CaseError("rotor.lag_spring", case.rotor.lag_spring, _SINGULAR)
     return x
+
+
+def _solve(C, K, M, Q, Om, damper, case):
+    """:func:`.collocation.solve_periodic`, a singular system named by the case's field."""
+    try:
+        x, res, _ = solve_periodic(C, K, M, Q, Om, damper)
+    except np.linalg.LinAlgError:
+        x = None
+    if x is None or not np.all(np.isfinite(x)):
+        raise CaseError("rotor.lag_spring", case.rotor.lag_spring, _SINGULAR)
+    return x, res
 
 
 @dataclass(frozen=True, eq=False)
@@ -568,6 +564,18 @@ class LagTerms:
         return C, K
 
 
+#: above this collocation difference the perturbation system warns that its equilibrium is
+#: inexact (an AccuracyWarning; a map compares it with its own rtol instead)
+EQUILIBRIUM_WARN = 1e-6
+
+
+def equilibrium_note(eq) -> str:
+    """What a result linearized about ``eq`` says of its equilibrium's accuracy."""
+    return (f"the elastic blade's periodic equilibrium converged to "
+            f"{eq.interpolation_error:.1e} only ({eq.psi.size} collocation points; the "
+            "reversed-flow kinks slow it): the perturbation system is linearized about it")
+
+
 def lag_terms(case: Case, structure, *, gauss_points: int | None = None) -> LagTerms:
     """The lag coordinates' terms of one case (module notes)."""
     if getattr(case.flight, "C_T", None) is not None:
@@ -577,13 +585,12 @@ def lag_terms(case: Case, structure, *, gauss_points: int | None = None) -> LagT
                         "collective): trim first and analyse the trimmed operating point, "
                         "fb.elastic_lag_equilibrium(case).operating_case")
     eq = elastic_lag_equilibrium(case, structure, gauss_points=gauss_points)
-    if eq.interpolation_error > 1e-6:
+    if eq.interpolation_error > EQUILIBRIUM_WARN:
         import warnings
 
-        warnings.warn(f"{case.name}: the elastic blade's periodic equilibrium converged to "
-                      f"{eq.interpolation_error:.1e} only (512 collocation points; the "
-                      "reversed-flow kinks slow it): the perturbation system is linearized "
-                      "about it", stacklevel=3)
+        from ..errors import AccuracyWarning
+
+        warnings.warn(f"{case.name}: {equilibrium_note(eq)}", AccuracyWarning, stacklevel=3)
     n = len(structure.kinds)
     la = LagAero(case, structure, gauss_points=gauss_points)
     phi = np.asarray(structure.lag_hinge_angle, float)
