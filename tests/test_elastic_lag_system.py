@@ -685,6 +685,34 @@ def test_bundled_elastic_lag_case_map_equals_its_points_and_names_the_lag_mode()
     assert np.all(m.max_real_exponent[1] < m.max_real_exponent[0] - 0.03)
 
 
+def test_steps_edge_where_the_reversed_flow_boundary_passes_a_node():
+    """The in-plane loads' spanwise quadrature splits the element that holds the reversed-
+    flow boundary, so ``A(psi)`` has a kink where the boundary passes a finite-element node
+    (seen at mu = 1: the Richardson estimate of order 6 then said 1.7e-7 for a [Q] 9.7e-7
+    off, and the trace integral was 2e-3 off). Those azimuths are step edges: the estimate
+    must bound the error against a run of 8192 steps (whose own error is below 1e-12 by
+    the method's order from the 2000-step error), and the node crossings are edges."""
+    from floquet_blade.aero.inputs import boundary_crossings
+
+    case = fb.load_case("ch34_lag").with_(mu=0.99, kappa=0.5)
+    sysm = fb.build_system(case)
+    nodes = fb.generalized(case).fem.nodes
+    cross = boundary_crossings(case, nodes)
+    assert cross.size >= 20                                   # premise: many nodes passed
+    assert np.all(np.min(np.abs(np.subtract.outer(cross, np.asarray(sysm.edges))), axis=1)
+                  < 1e-12)
+    ref = fb.floquet(sysm, steps=8192)
+    r = fb.floquet(sysm, rtol=1e-6)
+    err = np.linalg.norm(r.monodromy - ref.monodromy) / np.linalg.norm(ref.monodromy)
+    assert err <= r.error_estimate <= 1e-6, (err, r.error_estimate)
+    # the trace integral (Liouville's check) is split at the same edges: within 5e-4 of a
+    # 512-interval rule (it was 2e-3 off with the kinks inside its intervals). The check
+    # itself may still fail here: the smallest multiplier, 27 orders below the largest, is
+    # beyond what the product of 833 step factors resolves (status 1 says so)
+    fine = sysm.trace_integral(intervals=512)
+    assert abs(r.trace_integral - fine) < 5e-4
+
+
 def test_an_inexact_equilibrium_warns_in_analyze_and_is_recorded_per_point_in_a_map():
     """At mu = 1.2 the reversed-flow kinks leave the collocation at about 1e-5 after 512
     azimuths (at 0.3 below 1e-6): fb.analyze warns (an AccuracyWarning naming the

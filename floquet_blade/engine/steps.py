@@ -28,6 +28,12 @@ EPS = float(np.finfo(float).eps)
 ESTIMATE_SAFETY = 1.5
 #: a refinement aims at this fraction of ``rtol`` (the prediction's own margin)
 REFINE_TARGET = 0.6
+#: a refinement multiplies the step count by at most this: a prediction from a comparison
+#: outside the method's asymptotic range (a coarse run with ``h rho`` beyond the Magnus
+#: series' reach, whose [Q] is noise) can ask for any count, up to ``max_steps``; a few
+#: bounded refinements cost at most ``GROW_MAX / (GROW_MAX - 1)`` times the count that
+#: meets ``rtol`` (an elastic lag blade at mu = 1: 512 steps instead of 65536)
+GROW_MAX = 8.0
 #: share of ``rtol`` the truncation of the step exponentials may take over a period in
 #: :func:`floquet` (each of ``N`` steps ``EXPM_SHARE * rtol / N`` relative to its
 #: exponential, a bound): the Taylor degree and squarings then follow from the accuracy
@@ -365,8 +371,8 @@ def _integrate_each(sampler, T, n, method, rtol, max_steps, refine, edges, t0,
                 if stop.any():
                     finals.append((sel[stop], F[stop], grid, Q[stop], change[stop], est[stop]))
                 go = ~stop
-                grow = np.maximum((est[go] / (REFINE_TARGET * rtol)) ** (1.0 / meth.order),
-                                  2.0 ** (1.0 / meth.order))
+                grow = np.clip((est[go] / (REFINE_TARGET * rtol)) ** (1.0 / meth.order),
+                               2.0 ** (1.0 / meth.order), GROW_MAX)
                 nxt.extend(sel[go].tolist())
                 nxt_counts.extend(min(max_steps, _quantize(int(np.ceil(c * g)))) for g in grow)
                 Qprev[sel[go]] = Q[go]
@@ -483,7 +489,8 @@ def _select_steps(compute, N1: int, order: int, rtol: float, max_steps: int, *,
             return F, grid, Q, change, est, nfev
         # the step count predicted to reach REFINE_TARGET * rtol, at least 2**(1/order)
         # times more (a comparison over a smaller ratio would be dominated by round-off)
-        grow = max((worst / (REFINE_TARGET * rtol)) ** (1.0 / order), 2.0 ** (1.0 / order))
+        grow = min(max((worst / (REFINE_TARGET * rtol)) ** (1.0 / order),
+                       2.0 ** (1.0 / order)), GROW_MAX)
         N_new = int(min(max_steps, np.ceil(N * grow)))
         Qc, steps_c, N = Q, grid.size - 1, N_new
 

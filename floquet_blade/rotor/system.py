@@ -30,7 +30,7 @@ import numpy as np
 
 from ..engine import kernels
 from ..aero.matrices import AeroModel
-from ..aero.inputs import reversed_flow_edges, resolve_case
+from ..aero.inputs import boundary_crossings, reversed_flow_edges, resolve_case
 from ..case.data import Case
 from ..errors import CaseError
 
@@ -93,7 +93,13 @@ class _Assembler:
                                 "the blade's generalized mass matrix is singular "
                                 "(see fb.critical_eccentricity)") from None
             self.groups.append((np.array(idx), model, pw, Minv))
-        self.edges = tuple(float(x) for x in reversed_flow_edges(base))
+        edges = reversed_flow_edges(base)
+        if self.lag is not None and getattr(structure, "fem", None) is not None:
+            # the in-plane loads' spanwise quadrature splits the element holding the
+            # reversed-flow boundary: A(psi) has a kink where the boundary passes a node
+            # (docs/lag.md section 12)
+            edges = np.union1d(edges, boundary_crossings(base, structure.fem.nodes))
+        self.edges = tuple(float(x) for x in edges)
         #: state count: ``2 n`` plus the lag damper's internal states
         self.states = 2 * self.n + (self.lag[0].states if self.lag else 0)
         #: names of the states (``B1, .., B1', .., a1, ..``)
