@@ -458,6 +458,7 @@ def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
         x1 = a / (2.0 * math.hypot(mu, x1)) if a else 0.01
     coarse = not hover
     slope = None
+    fine = None                              # the last iterate on the converged level
     for it in range(60):
         g1 = g(x1, coarse)
         if abs(g1) <= 1e-13 or abs(x1 - x0) <= 1e-13:
@@ -467,11 +468,16 @@ def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
             continue
         if coarse and abs(g1) <= 1e-12 and slope is not None:
             # converged on the first collocation level: correct with the converged C_T,
-            # Newton steps with that level's slope (the two levels' C_T nearly agree)
+            # a Newton step with that level's slope (the two levels' C_T nearly agree),
+            # then secant steps on the converged level's own iterates
             coarse = False
             continue
         if coarse or slope is None:
             slope = (g1 - g0) / (x1 - x0)
+        elif fine is not None and x1 != fine[0]:
+            slope = (g1 - fine[1]) / (x1 - fine[0])
+        if not coarse:
+            fine = (x1, g1)
         x0, x1, g0 = x1, x1 - g1 / slope, g1
         if not math.isfinite(x1) or abs(x1) > 1.0:
             break
