@@ -95,9 +95,10 @@ def lifting_span(case: Case) -> tuple[float, float]:
 
 def boundary_crossings(case: Case, radii, mu: float | None = None) -> np.ndarray:
     """Azimuths (rad, in ``[0, 2 pi)``) where the reversed-flow boundary ``r = -mu R
-    sin(psi)`` passes the radii ``radii`` inside the lifting span (the finite-element nodes
-    of a blade whose spanwise quadrature splits the element holding the boundary: ``A(psi)``
-    has a kink there, so these are step edges too). Empty without reversed flow.
+    sin(psi)`` passes the radii ``radii`` inside the lifting span and below ``mu R`` (the
+    finite-element nodes of a blade whose spanwise quadrature splits the element holding the
+    boundary: ``A(psi)`` has a kink there, so these are step edges too). Empty without
+    reversed flow.
 
     Examples
     --------
@@ -106,20 +107,27 @@ def boundary_crossings(case: Case, radii, mu: float | None = None) -> np.ndarray
     >>> case = Case(name="c", rotor=Rotor(radius=8.0, hinge_offset=0.0, omega=23.0),
     ...             blade=BladeProperties(mass=9.0, EI=1e5, GJ=5e4, I_theta=0.2, chord=0.4),
     ...             aero=Aero(rho=1.225, lift_slope=5.73, kappa=0.5))
-    >>> np.degrees(boundary_crossings(case, [2.0, 4.0, 8.0], mu=0.5))   # 4 m is mu R: tangent
-    array([210., 270., 330.])
+    >>> np.degrees(boundary_crossings(case, [2.0, 4.0, 8.0], mu=0.5))  # 4 m = mu R: tangent
+    array([210., 330.])
     """
     mu = case.mu if mu is None else float(mu)
     if not case.aero.reversed_flow or mu <= 0:
         return np.array([])
-    R = case.rotor.radius
     r0, r1 = lifting_span(case)
+    radii = [r for r in np.asarray(radii, dtype=float).ravel() if r0 < r < r1]
+    return np.unique(np.round(_azimuths_at(radii, mu * case.rotor.radius), 14))
+
+
+def _azimuths_at(radii, reach: float) -> np.ndarray:
+    """Azimuths in ``[0, 2 pi)`` where ``-reach sin(psi)`` (the reversed-flow boundary,
+    ``reach = mu R``) equals each radius below ``reach``: two a radius, on the retreating
+    side."""
     out = []
-    for rr in np.asarray(radii, dtype=float).ravel():
-        if r0 < rr < r1 and rr <= mu * R:
-            a = math.asin(min(1.0, rr / (mu * R)))
+    for rr in radii:
+        if reach > rr:
+            a = math.asin(rr / reach)
             out += [math.pi + a, 2 * math.pi - a]
-    return np.unique(np.round(np.mod(np.array(out), 2 * np.pi), 14))
+    return np.mod(np.array(out), 2 * np.pi)
 
 
 def reversed_flow_edges(case: Case, mu: float | None = None) -> np.ndarray:
@@ -143,15 +151,7 @@ def reversed_flow_edges(case: Case, mu: float | None = None) -> np.ndarray:
     mu = case.mu if mu is None else float(mu)
     if not case.aero.reversed_flow or mu <= 0:
         return np.array([])
-    R = case.rotor.radius
-    r0, r1 = lifting_span(case)
-    out = []
-    for rr in (r0, r1):
-        if mu * R > rr:
-            a = math.asin(rr / (mu * R))
-            out += [math.pi + a, 2 * math.pi - a]
-    out = np.unique(np.mod(np.array(out), 2 * np.pi))
-    return out
+    return np.unique(_azimuths_at(lifting_span(case), mu * case.rotor.radius))
 
 
 def flap_inertia(case: Case, points: int = 64) -> float:
