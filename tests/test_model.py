@@ -337,3 +337,25 @@ def test_houbolt_brooks_past_its_critical_eccentricity_reports_instead_of_raisin
         for x in (0.09, 0.095):
             res = fb.analyze(case.with_(x_theta=x))
             assert res.floquet.status == 1 and res.floquet.message
+
+
+def test_batch_assembler_select_gives_the_same_rows_bit_for_bit():
+    """``A_batch(psi, select=idx)`` (the engine then samples only the points still refining)
+    must give exactly the rows of the whole batch: with one aerodynamic table and with
+    three (lift slopes), and with lag coordinates (their terms are per point)."""
+    from floquet_blade.rotor.batch import build_batch
+
+    psi = np.linspace(0.0, 2 * np.pi, 13)
+    batches = [
+        (fb.load_case("ch34").with_(mu=0.8),
+         [{"kappa": 0.5, "lift_slope": a} for a in (5.5, 5.7, 5.9)] + [{"kappa": 0.45}]),
+        (fb.load_case("ch34_lag").with_(mu=0.4), [{"kappa": k} for k in (0.45, 0.5, 0.55)]),
+    ]
+    for case, points in batches:
+        A = build_batch(case, points).A_batch
+        full = np.array(A(psi))
+        for sel in ([0], [1, len(points) - 1], list(range(len(points)))[1:]):
+            part = A(psi, select=np.array(sel))
+            assert part.shape == (len(sel),) + full.shape[1:]
+            assert np.array_equal(part, full[sel]), (case.name, sel)
+    assert len(build_batch(*batches[0]).A_batch.groups) >= 3     # premise: several tables

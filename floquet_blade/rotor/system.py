@@ -108,9 +108,14 @@ class _Assembler:
                              + (self.lag[0].labels if self.lag else ()))
         self._last: tuple[bytes, np.ndarray] | None = None
 
-    def __call__(self, psi: np.ndarray) -> np.ndarray:
+    def __call__(self, psi: np.ndarray, select=None) -> np.ndarray:
+        """``A(psi)`` of every point ``(P, m, S, S)``, or of the points ``select``
+        (ascending indices) alone: each point's rows are computed on their own (the same
+        bits either way), so the engine samples only the points still refining their step
+        counts (:class:`~floquet_blade.engine.evaluate.BatchSampler`)."""
         psi = np.asarray(psi, dtype=float).ravel()
-        key = psi.tobytes()
+        sel = None if select is None else np.asarray(select, dtype=int)
+        key = (psi.tobytes(), None if sel is None else sel.tobytes())
         if self._last is not None and self._last[0] == key:
             return self._last[1]
         n, Om = self.n, self.omega
@@ -118,8 +123,14 @@ class _Assembler:
         # [K / Om^2, C / Om] side by side: one product with M^-1 gives the lower block row
         scale = np.concatenate([np.full(n, -1.0 / Om ** 2), np.full(n, -1.0 / Om)])
         KC0 = np.concatenate([self.Ks, self.Cs], axis=-1) * scale
-        whole = len(self.groups) == 1
+        whole = len(self.groups) == 1 and sel is None
+        P = len(self.cases) if sel is None else sel.size
         for idx, model, pw, Minv in self.groups:
+            if sel is not None:
+                keep = np.isin(idx, sel)
+                if not keep.any():
+                    continue
+                idx, pw, Minv = idx[keep], pw[keep], Minv[keep]
             Cp, Kp = model.periodic_poly(self.mu, psi)  # (7, m, n, n): AeroModel.powers
             KCp = np.concatenate([Kp, Cp], axis=-1) * scale        # (7, m, n, 2n)
             # a sum of products per entry (einsum, not BLAS): each point's matrices are then
@@ -139,8 +150,8 @@ class _Assembler:
                 out = A
             else:
                 if out is None:
-                    out = np.empty((len(self.cases), psi.size) + A.shape[-2:])
-                out[idx] = A
+                    out = np.empty((P, psi.size) + A.shape[-2:])
+                out[idx if sel is None else np.searchsorted(sel, idx)] = A
         out.setflags(write=False)  # shared with the cache: read-only, never copied
         self._last = (key, out)
         return out
