@@ -787,38 +787,3 @@ def test_cli_floquet_of_the_elastic_lag_case(tmp_path, capsys):
     assert "q = B1, B2, T1, L1" in out and " lag " in out
     assert (tmp_path / "ch34_lag-floquet-mu0-kappa0.5.png").exists()
 
-
-def test_momentum_inflow_gives_up_without_progress_and_converges_otherwise():
-    """The secant on ``g(lambda) = 2 lambda sqrt(mu^2 + lambda^2) - C_T(lambda)``: a thrust
-    with no momentum balance (g < 0 everywhere, wandering) is refused after STALL
-    iterations without a tenfold gain, not 60; an affine thrust and one with a double root
-    (the secant's slowest, linear convergence) still converge."""
-    import math
-
-    from floquet_blade.errors import CaseError
-    from floquet_blade.rotor import elastic_lag as el
-
-    case = fb.load_case("ch34_lag").with_(mu=0.3)
-    calls = []
-
-    def no_root(x, coarse=False):
-        calls.append(x)
-        return 2 * x * math.hypot(0.3, x) + 0.01 + 0.005 * math.sin(50 * x)
-
-    with pytest.raises(CaseError, match="did not converge"):
-        el._momentum_inflow(no_root, case, hover=False)
-    assert len(calls) <= el.STALL + 3
-
-    def affine(x, coarse=False):
-        return 0.005 + 0.1 * x
-
-    lam = el._momentum_inflow(affine, case, hover=False)
-    assert abs(2 * lam * math.hypot(0.3, lam) - affine(lam)) <= 1e-13
-
-    root = 0.02   # g = 5 (lambda - root)^2 (double root): C_T = 2 lambda |v| - 5 (l - r)^2
-
-    def double(x, coarse=False):
-        return 2 * x * math.hypot(0.3, x) - 5 * (x - root) ** 2
-
-    lam = el._momentum_inflow(double, case, hover=False)
-    assert abs(lam - root) < 1e-5          # |g| <= 1e-13 at a double root: |lam - r| ~ 1e-7

@@ -434,13 +434,6 @@ def elastic_lag_equilibrium(case: Case, structure=None, *, gauss_points: int | N
                                  tip_shapes=np.stack([h[:, 0], g[:, 0], th[:, 0]]))
 
 
-#: the momentum-inflow iteration gives up when its smallest |g| has not fallen tenfold in
-#: this many iterations (a convergent secant gains digits each step; a blade near
-#: divergence whose thrust has no momentum balance near zero inflow wanders: it used to
-#: take all 60 iterations, about 1 s a point of a map, before failing)
-STALL = 10
-
-
 def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
     """The uniform momentum inflow of the blade's own thrust: the root of
     ``g(lambda) = 2 lambda sqrt(mu^2 + lambda^2) - C_T(lambda)`` by the secant method
@@ -465,31 +458,20 @@ def _momentum_inflow(C_T, case: Case, hover: bool) -> float:
         x1 = a / (2.0 * math.hypot(mu, x1)) if a else 0.01
     coarse = not hover
     slope = None
-    fine = None                              # the last iterate on the converged level
-    best: list[float] = []                   # the smallest |g| so far, at each iteration
     for it in range(60):
         g1 = g(x1, coarse)
-        best.append(min(abs(g1), best[-1]) if best else abs(g1))
-        if len(best) > STALL and not best[-1] < 0.1 * best[-1 - STALL]:
-            break                            # no progress in STALL iterations: no root near
-
         if abs(g1) <= 1e-13 or abs(x1 - x0) <= 1e-13:
             if not coarse:
                 return x1
-            coarse, best = False, []         # converged on the first level: refine
+            coarse = False                   # converged on the first level: refine
             continue
         if coarse and abs(g1) <= 1e-12 and slope is not None:
             # converged on the first collocation level: correct with the converged C_T,
-            # a Newton step with that level's slope (the two levels' C_T nearly agree),
-            # then secant steps on the converged level's own iterates
-            coarse, best = False, []
+            # Newton steps with that level's slope (the two levels' C_T nearly agree)
+            coarse = False
             continue
         if coarse or slope is None:
             slope = (g1 - g0) / (x1 - x0)
-        elif fine is not None and x1 != fine[0]:
-            slope = (g1 - fine[1]) / (x1 - fine[0])
-        if not coarse:
-            fine = (x1, g1)
         x0, x1, g0 = x1, x1 - g1 / slope, g1
         if not math.isfinite(x1) or abs(x1) > 1.0:
             break
