@@ -342,14 +342,14 @@ SECONDS_PER_POINT = 1.75e-3
 #: blades (Hammond, 12 states, 451 points: 0.17 ms), with elastic blades (20 states:
 #: 3.7 ms), the isolated rigid flap-lag blade (trimmed at every point: 61-74 ms), the
 #: elastic blade in flap, lag and torsion (its periodic equilibrium at every point, 8
-#: states: 1.2 s on the command's default grid of ``ch34_lag``, 393 s of CPU for 325 points,
-#: 210 s on 2 processes; high-mu and near-divergent points cost most),
+#: states: 1.3 s on the command's default grid of ``ch34_lag``, 420 s of CPU for 325 points,
+#: 222 s on 2 processes; high-mu and near-divergent points cost most),
 #: the rotor in air resonance (blades trimmed and their loads assembled at every sample of
 #: ``A``, each rotor sampled only while it refines its steps: 27 ms on the command's default
 #: grid, 20 states: 13.7 s on one thread, 7.9 s on 2 processes)
 SECONDS_PER_POINT_OF = {"blade": (SECONDS_PER_POINT, 10), "rotor": (0.17e-3, 12),
                         "elastic rotor": (3.7e-3, 20), "flap-lag": (70e-3, 6),
-                        "elastic lag": (1.2, 8), "air resonance": (0.027, 20)}
+                        "elastic lag": (1.3, 8), "air resonance": (0.027, 20)}
 #: start-up of a map (worker processes, compiled kernels loaded from their cache: 0.2-0.4 s
 #: for 2 local processes)
 SECONDS_TO_START = 0.3
