@@ -678,10 +678,11 @@ def test_labels_layout_and_mistuned_blade():
 
 def test_identical_blades_are_assembled_together_bit_for_bit():
     """Blades with the same data are evaluated in one ``_terms`` call on all their
-    azimuths: every array of ``_terms`` has the samples on axis 0, so the result must be
-    bitwise that of one call a blade, for an isotropic rotor in forward flight (reversed
-    flow on some blades and not others at the same instant) and for a rotor with one blade
-    apart (two groups)."""
+    azimuths: every array of ``_terms`` has the samples on axis 0, so each sample gets the
+    same operations as in one call a blade (bit for bit on this machine; the check allows
+    a few ulps, since a vectorized sin/cos may treat an array's tail elements apart), for
+    an isotropic rotor in forward flight (reversed flow on some blades and not others at
+    the same instant) and for a rotor with one blade apart (two groups)."""
     from floquet_blade.rotor import air_resonance as ar
 
     psi = np.linspace(0.0, TWO_PI, 29)
@@ -696,7 +697,9 @@ def test_identical_blades_are_assembled_together_bit_for_bit():
         for k0, bd in enumerate(rot.blades):
             want = ar._terms(rot, bd, psi + TWO_PI * k0 / nb)
             for key, v in want.items():
-                assert np.array_equal(by_blade[k0][key], v), (case.name, k0, key)
+                np.testing.assert_allclose(by_blade[k0][key], v, rtol=1e-14,
+                                           atol=1e-14 * max(np.abs(v).max(), 1.0),
+                                           err_msg=f"{case.name} {k0} {key}")
     # premises: reversed flow crosses the root in the first case; in the second the blade
     # apart is its own group
     assert fb.build_rotor(cases[0])._rotor.edges()

@@ -281,9 +281,8 @@ class _Rotor:
         """``(k0, blade, _terms at its azimuths psi + 2 pi k0 / Nb)`` for every blade.
         Blades with the same data (:func:`_same`) and equilibrium are evaluated in one call of
         :func:`_terms` on all their azimuths together (the operations on each sample are
-        those of a call of its own: every array of ``_terms`` has the samples on axis 0,
-        so the result is bitwise that of blade-by-blade calls; one call's fixed cost, about
-        1.4 ms, instead of one a blade)."""
+        those of a call of its own: every array of ``_terms`` has the samples on axis 0;
+        one call's fixed cost, about 1.4 ms, instead of one a blade)."""
         m, nb = psi.size, self.nb
         groups: list[list[int]] = []
         for k0, bd in enumerate(self.blades):
