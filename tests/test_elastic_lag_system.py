@@ -738,6 +738,17 @@ def test_an_inexact_equilibrium_warns_in_analyze_and_is_recorded_per_point_in_a_
     assert np.all(np.isfinite(m.spectral_radius))        # a result all the same
 
 
+def test_map_command_counts_inaccurate_points_without_a_warning_a_point(tmp_path, capfd):
+    from floquet_blade.cli import main
+
+    assert main(["map", "ch34_lag", "--mu", "0.3,1.2", "--kappa", "0.5", "--rtol", "1e-6",
+                 "--threads", "1", "--no-progress", "--out", str(tmp_path)]) == 0
+    out, err = capfd.readouterr()
+    assert "1 inaccurate (the CSV's error column says why)" in out
+    assert "periodic equilibrium converged" not in err
+    assert "periodic equilibrium converged" in (tmp_path / "ch34_lag-map.csv").read_text()
+
+
 def test_bundled_elastomeric_variant_has_the_hydraulic_loss_stiffness_at_the_lag_frequency():
     """cases/ch34_lag_elastomeric.toml: the elastomer of the hydraulic damper's loss
     stiffness at the elastic blade's first lag frequency (damper off), loss factor 0.5. Its
