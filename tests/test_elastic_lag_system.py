@@ -713,6 +713,19 @@ def test_steps_edge_where_the_reversed_flow_boundary_passes_a_node():
     assert abs(r.trace_integral - fine) < 5e-4
 
 
+def test_a_boundary_tangent_to_the_tip_leaves_no_spike_in_a():
+    """At mu = 1 (no tip loss) the reversed-flow boundary touches the tip at psi = 270 deg.
+    The boundary's Leibniz term counts there as on the span (its limit from either side):
+    it was off at that one azimuth, a spike of 12.14 -> 3.38 in the lag damping entry that
+    a Gauss node or a collocation point on 270 deg picks up (rho of [Q] 2.4 % off at 2048
+    steps)."""
+    sysm = fb.build_system(fb.load_case("ch34_lag").with_(mu=1.0, kappa=0.5))
+    c = 1.5 * np.pi
+    a, mid, b = sysm(c - 1e-8), sysm(c), sysm(c + 1e-8)
+    # A is smooth here: the one-sided values straddle the middle one to O(1e-8)
+    assert np.abs(mid - 0.5 * (a + b)).max() < 1e-6 * np.abs(mid).max()
+
+
 def test_an_inexact_equilibrium_warns_in_analyze_and_is_recorded_per_point_in_a_map():
     """At mu = 1.2 the reversed-flow kinks leave the collocation at about 1e-5 after 512
     azimuths (at 0.3 below 1e-6): fb.analyze warns (an AccuracyWarning naming the

@@ -286,7 +286,7 @@ class LagAero:
         m, n = psi.size, self.n
         Cb, Kb = np.zeros((m, n, n)), np.zeros((m, n, n))
         rs = -mu * R * np.sin(psi)
-        on = (rs > self.model.r0) & (rs < self.model.r1)
+        on = (rs > self.model.r0) & (rs <= self.model.r1)   # tangent at the tip: its limit
         if not np.any(on):
             return Cb, Kb
         k = np.flatnonzero(on)

@@ -70,7 +70,7 @@ def _aero(rot, bd, psi, X, locals_, F_b, M_b, F_u, M_u, Q, F0):
     leib = None
     if rf and mu > 0:
         c0, c1, xr = _boundary(blade, flight, psi, X)
-        inside = (xr > blade.root) & (xr < blade.tip_loss)
+        inside = (xr > blade.root) & (xr <= blade.tip_loss)    # at the tip: its limit
         if np.any(inside):
             xr_ = np.where(inside, xr, 0.0)
             c1_ = np.where(inside, c1, 1.0)

@@ -454,7 +454,7 @@ def jacobian(blade: FlapLagBlade, flight: FlapLagFlight, psi, X) -> np.ndarray:
         # F_x jumps by 2 U_P^2 where u_T = 0: the moving boundary x_r adds
         # x_r (f_x(x_r-) - f_x(x_r+)) dx_r/dX to d(int x f_x)/dX (Leibniz)
         c0, c1, xr = _boundary(blade, flight, psi, X)
-        inside = (xr > blade.root) & (xr < blade.tip_loss)
+        inside = (xr > blade.root) & (xr <= blade.tip_loss)    # at the tip: its limit
         if np.any(inside):
             Sb_, Cb_, Sz_, Cz_ = np.sin(b), np.cos(b), np.sin(z), np.cos(z)
             sp0, cp0 = np.sin(psi), np.cos(psi)
