@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -437,8 +438,10 @@ def _run_batch(spec: _Spec, indices: np.ndarray, nmax: int) -> dict[str, np.ndar
         # an elastic lag blade's equilibrium that converged short of its tolerance warns in
         # fb.analyze; a map records it per point against its own rtol
         # (_equilibrium_accuracy) instead of printing a warning a point
+        from ..rotor.elastic_lag import EQUILIBRIUM_NOTE
+
         with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message=".*periodic equilibrium converged",
+            warnings.filterwarnings("ignore", message=f".*{re.escape(EQUILIBRIUM_NOTE)}",
                                     category=AccuracyWarning)
             work = _case_work(spec, points, rec, local)
     else:

@@ -179,6 +179,15 @@ class _Rotor:
         self.Ku = np.diag([hub.k_x, hub.k_y] + [getattr(hub, f"k_{a}") for a in self.rotations]) / om ** 2
         self.Cu = np.diag([hub.c_x, hub.c_y] + [getattr(hub, f"c_{a}") for a in self.rotations]) / om
         self.isotropic = all(_same(b, self.blades[0]) for b in self.blades)
+        #: blades with the same data and equilibrium, evaluated together (_blade_terms)
+        self.blade_groups: list[list[int]] = []
+        for k0, bd in enumerate(self.blades):
+            for g in self.blade_groups:
+                if _same(self.blades[g[0]], bd) and self.blades[g[0]].eq is bd.eq:
+                    g.append(k0)
+                    break
+            else:
+                self.blade_groups.append([k0])
         self.constant = all(b.eq.constant for b in self.blades)
 
     def edges(self) -> list[float]:
@@ -284,15 +293,7 @@ class _Rotor:
         those of a call of its own: every array of ``_terms`` has the samples on axis 0;
         one call's fixed cost, about 1.4 ms, instead of one a blade)."""
         m, nb = psi.size, self.nb
-        groups: list[list[int]] = []
-        for k0, bd in enumerate(self.blades):
-            for g in groups:
-                if _same(self.blades[g[0]], bd) and self.blades[g[0]].eq is bd.eq:
-                    g.append(k0)
-                    break
-            else:
-                groups.append([k0])
-        for g in groups:
+        for g in self.blade_groups:
             allpsi = np.concatenate([psi + TWO_PI * k0 / nb for k0 in g])
             t = _terms(self, self.blades[g[0]], allpsi, **kw)
             for i, k0 in enumerate(g):

@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..aero.loads import load_partials, loads_unchecked
-from .flap_lag import _boundary, velocities
+from .flap_lag import _boundary, section_loads
 
 __all__: list[str] = []
 
@@ -46,11 +45,8 @@ def _aero(rot, bd, psi, X, locals_, F_b, M_b, F_u, M_u, Q, F0):
     E1, Eb, Ez, E2, E3 = (locals_[n] for n in ("E1", "Eb", "Ez", "E2", "E3"))
     E3b, E2b, E2z, p = (locals_[n] for n in ("E3b", "E2b", "E2z", "p"))
     w, vc = locals_["w"], locals_["vc"]
-    theta, uT, uP, x, wt = velocities(blade, flight, psi, X)
-    dr = blade.drag_ratio
+    uT, uP, x, wt, fz, fx, pa = section_loads(blade, flight, psi, X)
     rf = blade.reversed_flow
-    fz, fx = loads_unchecked(theta, uT, uP, dr, rf)
-    pa = load_partials(theta, uT, uP, dr, reversed_flow=rf)
     mu, lam = flight.mu, flight.inflow
     b, z, bdot = X[:, 0:1], X[:, 1:2], X[:, 2:3]
     sp, cp = np.sin(psi)[:, None], np.cos(psi)[:, None]

@@ -569,9 +569,13 @@ class LagTerms:
 EQUILIBRIUM_WARN = 1e-6
 
 
+#: how :func:`equilibrium_note` starts (maps filter the warning by it)
+EQUILIBRIUM_NOTE = "the elastic blade's periodic equilibrium converged to"
+
+
 def equilibrium_note(eq) -> str:
     """What a result linearized about ``eq`` says of its equilibrium's accuracy."""
-    return (f"the elastic blade's periodic equilibrium converged to "
+    return (f"{EQUILIBRIUM_NOTE} "
             f"{eq.interpolation_error:.1e} only ({eq.psi.size} collocation points; the "
             "reversed-flow kinks slow it): the perturbation system is linearized about it")
 

@@ -419,17 +419,25 @@ def rates(blade: FlapLagBlade, flight: FlapLagFlight, psi, X) -> np.ndarray:
     return out
 
 
+def section_loads(blade: FlapLagBlade, flight: FlapLagFlight, psi, X):
+    """At the Gauss nodes of :func:`velocities`: ``uT, uP, x, w`` (velocities, stations,
+    weights), the loads ``fz, fx`` and their partials (:func:`~floquet_blade.aero.loads.
+    load_partials`) -- what the linearized loads of :func:`jacobian` and of the
+    air-resonance rotor start from."""
+    theta, uT, uP, x, w = velocities(blade, flight, psi, X)
+    d, rf = blade.drag_ratio, blade.reversed_flow
+    fz, fx = loads_unchecked(theta, uT, uP, d, rf)
+    return uT, uP, x, w, fz, fx, load_partials(theta, uT, uP, d, reversed_flow=rf)
+
+
 def jacobian(blade: FlapLagBlade, flight: FlapLagFlight, psi, X) -> np.ndarray:
     """``df/dX`` of :func:`rates` (analytic), shape ``(..., 4, 4)``: the matrix of the
     linear perturbation equations ``dX' = A(psi) dX`` about the motion ``X(psi)``."""
     psi = np.asarray(psi, dtype=float)
     X = np.asarray(X, dtype=float)
     b, z, bd, zd = _unpack(X)
-    theta, uT, uP, x, w = velocities(blade, flight, psi, X)
-    d = blade.drag_ratio
+    uT, uP, x, w, fz, fx, p = section_loads(blade, flight, psi, X)
     rf = blade.reversed_flow
-    fz, fx = loads_unchecked(theta, uT, uP, d, rf)
-    p = load_partials(theta, uT, uP, d, reversed_flow=rf)
     mu, lam = flight.mu, flight.inflow
     bb, zz = b[..., None], z[..., None]
     bdd = bd[..., None]
